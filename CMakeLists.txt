@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.10)
+project(atom_rviz_calibration)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rospy rviz pluginlib std_msgs geometry_msgs sensor_msgs visualization_msgs
+  interactive_markers tf2_ros message_generation)
+
+catkin_python_setup()
+
+add_service_files(FILES
+  GetSensorInteractiveMarker.srv
+  SetSensorInteractiveMarker.srv
+  SaveCollection.srv
+  DeleteCollection.srv
+  GetDataset.srv)
+add_message_files(FILES OptimizationProgress.msg)
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs visualization_msgs)
+
+# The RViz panel (C++ / Qt): its own file, so panel work does not touch this one.
+include(cmake/panel.cmake)
+
+# Thin Python executables: every file in scripts/ is a node or a command.
+file(GLOB ATOM_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+catkin_install_python(PROGRAMS ${ATOM_SCRIPTS}
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(FILES plugin_description.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch rviz demo DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # Every integration test is a .test launch file under test/ros/.
+  file(GLOB ATOM_ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/*.test)
+  foreach(t ${ATOM_ROSTESTS})
+    add_rostest(${t})
+  endforeach()
+  include(cmake/panel_tests.cmake OPTIONAL)
+endif()
