@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Set up everything (tools/setup.sh), then run the whole test suite:
+#   1. pytest on the pure-Python core (test/unit),
+#   2. every rostest integration test (test/ros/*.test, run by catkin_make run_tests),
+# starting a virtual X server for the RViz/Qt tests when no display is set.
+# Exit code 0 only when every test passed. Results (JUnit XML, screenshots): .build/test_results/.
+set -eo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck disable=SC1091
+source "$ROOT/tools/setup.sh"
+say() { printf '\033[1m[test]\033[0m %s\n' "$*"; }
+
+RESULTS="$ATOM_BUILD/test_results"
+rm -rf "$RESULTS"; mkdir -p "$RESULTS"
+export ROS_HOME="$ATOM_BUILD/ros_home"; mkdir -p "$ROS_HOME"
+export ATOM_TEST_RESULTS="$RESULTS"
+
+XVFB_PID=""
+cleanup() { [ -n "$XVFB_PID" ] && kill "$XVFB_PID" 2>/dev/null || true; }
+trap cleanup EXIT
+if [ -z "${DISPLAY:-}" ]; then
+  for n in $(seq 90 120); do
+    if [ ! -e "/tmp/.X11-unix/X$n" ] && [ ! -e "/tmp/.X$n-lock" ]; then
+      Xvfb ":$n" -screen 0 1280x800x24 -nolisten tcp >"$RESULTS/xvfb.log" 2>&1 &
+      XVFB_PID=$!
+      export DISPLAY=":$n"
+      break
+    fi
+  done
+  sleep 1
+  say "started Xvfb on $DISPLAY"
+fi
+
+say "pytest: test/unit"
+set +e
+( cd "$ROOT" && python3 -m pytest test/unit -q -p no:cacheprovider --timeout=600 \
+    --junitxml="$RESULTS/pytest.xml" ) 2>&1 | tee "$RESULTS/pytest.log"
+PYTEST_RC=${PIPESTATUS[0]}
+set -e
+
+say "rostest: test/ros/*.test (catkin_make run_tests)"
+set +e
+( cd "$ATOM_WS" && catkin_make run_tests -j1 >"$RESULTS/rostest.log" 2>&1 )
+set -e
+grep -E '^\s*(\[ROSTEST\]|\[ROSUNIT\]|SUMMARY|\* RESULT|\* TESTS|\* ERRORS|\* FAILURES)' "$RESULTS/rostest.log" || true
+catkin_test_results "$ATOM_WS/build/test_results" --all >"$RESULTS/rostest_summary.txt" 2>&1
+ROSTEST_RC=$?
+cat "$RESULTS/rostest_summary.txt" | tail -n 30
+
+# One plain closing line for both runners.
+py_passed=$(grep -oE '[0-9]+ passed' "$RESULTS/pytest.log" | tail -1 | grep -oE '[0-9]+' || echo 0)
+py_failed=$(grep -oE '[0-9]+ (failed|error)' "$RESULTS/pytest.log" | awk '{s+=$1} END {print s+0}')
+read -r rt_total rt_err rt_fail < <(sed -nE 's/^Summary: ([0-9]+) tests, ([0-9]+) errors, ([0-9]+) failures.*/\1 \2 \3/p' "$RESULTS/rostest_summary.txt" | tail -1)
+rt_total=${rt_total:-0}; rt_err=${rt_err:-0}; rt_fail=${rt_fail:-0}
+rt_bad=$((rt_err + rt_fail))
+if [ "$rt_total" -eq 0 ]; then ROSTEST_RC=1; say "no rostest result was produced (see $RESULTS/rostest.log)"; fi
+passed=$((py_passed + rt_total - rt_bad)); failed=$((py_failed + rt_bad))
+[ "$PYTEST_RC" -eq 0 ] || [ "$failed" -gt 0 ] || failed=1
+say "results in $RESULTS"
+echo "$passed passed, $failed failed"
+[ "$PYTEST_RC" -eq 0 ] && [ "$ROSTEST_RC" -eq 0 ]
