@@ -1,0 +1,369 @@
+"""The config.yml schema: normalise a parsed file to the version-3 form, collecting every problem.
+
+:func:`normalise` checks structure and types while converting (unknown / missing keys, wrong
+types, out-of-range numbers); :mod:`.config_validate` adds the cross-checks (anchored sensor,
+links present in the robot description). Problem keys are dotted keys of the *normalised* form, so a
+version-2 file's singular ``calibration_pattern.size`` is reported as
+``calibration_patterns.pattern_1.size`` (the name the panel and the save changes use).
+"""
+import difflib
+import functools
+import math
+
+from .config_paths import resolve_path
+from .errors import ConfigError, Problem
+
+__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "PATTERN_TYPES",
+           "aruco_dictionaries", "V2_PATTERN_NAME"]
+
+MODALITIES = ("rgb", "depth", "lidar3d", "lidar2d")
+PATTERN_TYPES = ("chessboard", "charuco")
+V2_PATTERN_NAME = "pattern_1"
+JOINT_PARAMS = ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch", "origin_yaw",
+                "position_bias")
+TOP_KEYS = ("description_file", "bag_file", "world_link", "sensors", "additional_tfs", "joints",
+            "calibration_patterns", "calibration_pattern", "anchored_sensor",
+            "max_duration_between_msgs", "package_name", "version")
+SENSOR_KEYS = ("link", "parent_link", "child_link", "topic_name", "modality", "throttle")
+PATTERN_KEYS = ("link", "parent_link", "fixed", "pattern_type", "dictionary", "mesh_file",
+                "border_size", "dimension", "size", "inner_size")
+DERIVED_KEYS = ("description_path", "bag_path")  # present in normalised data, not in files
+
+
+@functools.lru_cache(maxsize=1)
+def aruco_dictionaries():
+    """Names of OpenCV's predefined ArUco dictionaries (``cv2.aruco.DICT_*``), sorted.
+
+    Imported lazily: loading OpenCV costs ~0.3 s, which config_tool only pays for a charuco pattern.
+    """
+    try:
+        import cv2
+        names = [n for n in dir(cv2.aruco) if n.startswith("DICT_")]
+    except (ImportError, AttributeError):  # pragma: no cover - OpenCV is installed
+        names = []
+    return tuple(sorted(names)) or tuple(
+        f"DICT_{s}X{s}_{n}" for s in (4, 5, 6, 7) for n in (50, 100, 250, 1000)) + (
+        "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
+        "DICT_APRILTAG_36h11")
+
+# Name fragments -> modality, tried in this order ("camera/depth/image" is depth, not rgb).
+_NAME_HINTS = (("depth", ("depth",)),
+               ("lidar3d", ("points", "cloud", "velodyne", "lidar3d", "3dlidar", "ouster")),
+               ("lidar2d", ("scan", "laser", "lidar2d", "2dlidar")),
+               ("rgb", ("image", "rgb", "camera")))
+_MSG_TYPES = {"PointCloud2": "lidar3d", "LaserScan": "lidar2d"}
+
+
+def plain(value):
+    """Convert ruamel.yaml round-trip objects to plain Python (dict, list, str, int, float, bool)."""
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, bool) or value is None:
+        return value
+    if isinstance(value, int):
+        return int(value)
+    if isinstance(value, float):
+        return float(value)
+    if isinstance(value, str):
+        return str(value)
+    return value
+
+
+def _got(value):
+    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+             dict: "a mapping", list: "a list", type(None): "nothing"}
+    kind = next((k for t, k in kinds.items() if isinstance(value, t)), type(value).__name__)
+    return "nothing" if value is None else f"{value!r} ({kind})"
+
+
+def _suggest(word, choices):
+    close = difflib.get_close_matches(str(word), list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+class _Checker:
+    """Collects problems while reading values out of one mapping."""
+
+    def __init__(self, problems):
+        self.problems = problems
+
+    def add(self, key, message):
+        self.problems.append(Problem(key, message))
+
+    def unknown(self, mapping, allowed, prefix):
+        for k in mapping:
+            if k not in allowed:
+                self.add(f"{prefix}{k}", f"unknown key{_suggest(k, allowed)}; expected one of: "
+                                         + ", ".join(a for a in allowed if a != "calibration_pattern"))
+
+    def string(self, mapping, name, key, required=True):
+        """Non-empty string, or None when absent/empty and not required."""
+        value = mapping.get(name)
+        if value is None or value == "":
+            if required:
+                self.add(key, "missing required key; expected a non-empty string"
+                         if name not in mapping else f"expected a non-empty string, got {_got(value)}")
+            return None
+        if not isinstance(value, str):
+            self.add(key, f"expected a string, got {_got(value)}")
+        return value
+
+    def number(self, mapping, name, key, required=True, minimum=None, strict=False):
+        """Finite number (int or float, not bool) >= / > minimum; None when absent."""
+        value = mapping.get(name)
+        if value is None or value == "":
+            if required:
+                self.add(key, "missing required key; expected a number" if name not in mapping
+                         else f"expected a number, got {_got(value)}")
+            return None
+        if not _is_number(value) or not math.isfinite(value):
+            self.add(key, f"expected a finite number, got {_got(value)}")
+            return value
+        if minimum is not None and (value <= minimum if strict else value < minimum):
+            self.add(key, f"expected a number {'>' if strict else '>='} {minimum}, got {value}")
+        return float(value)
+
+    def mapping(self, parent, name, key, required=True):
+        value = parent.get(name)
+        if value is None:
+            if required:
+                self.add(key, "missing required key; expected a mapping")
+            return {}
+        if not isinstance(value, dict):
+            self.add(key, f"expected a mapping, got {_got(value)}")
+            return {}
+        return value
+
+
+def infer_modality(sensor, msg_type_lookup=None):
+    """Guess a sensor's modality: from its topic's message type, else from topic and link names.
+
+    Parameters
+    ----------
+    sensor : dict
+        Has ``topic_name`` and ``link`` (either may be missing).
+    msg_type_lookup : callable, optional
+        ``topic -> "sensor_msgs/Image" | ... | None`` (ROS nodes pass one querying the master).
+
+    Returns
+    -------
+    (str or None, str)
+        The modality (None when unknown) and a note explaining a failed lookup ("" otherwise).
+    """
+    topic, link = str(sensor.get("topic_name") or ""), str(sensor.get("link") or "")
+    note = ""
+    if msg_type_lookup is not None and topic:
+        try:
+            msg_type = msg_type_lookup(topic)
+        except Exception as exc:  # no master, etc.: fall back to names, and say so
+            msg_type, note = None, f"; looking up the message type of {topic} failed: {exc}"
+        if msg_type:
+            short = str(msg_type).rsplit("/", 1)[-1]
+            if short in ("Image", "CompressedImage"):
+                return ("depth" if "depth" in (topic + link).lower() else "rgb"), note
+            if short in _MSG_TYPES:
+                return _MSG_TYPES[short], note
+    for text in (topic.lower(), link.lower()):
+        for modality, hints in _NAME_HINTS:
+            if any(h in text for h in hints):
+                return modality, note
+    return None, note
+
+
+def _sensor(c, name, raw, msg_type_lookup):
+    p = f"sensors.{name}."
+    if not isinstance(raw, dict):
+        c.add(f"sensors.{name}", f"expected a mapping of {', '.join(SENSOR_KEYS)}, got {_got(raw)}")
+        raw = {}
+    c.unknown(raw, SENSOR_KEYS, p)
+    out = {k: c.string(raw, k, p + k) for k in ("link", "parent_link", "child_link", "topic_name")}
+    modality = raw.get("modality")
+    if modality is None or modality == "":
+        modality, note = infer_modality(raw, msg_type_lookup)
+        if modality is None:
+            c.add(p + "modality", "cannot be inferred from the topic's message type or the topic/link "
+                                  f"names{note}; set it to one of: {', '.join(MODALITIES)}")
+    elif modality not in MODALITIES:
+        c.add(p + "modality", f"unknown modality {_got(modality)}; expected one of: {', '.join(MODALITIES)}")
+    out["modality"] = modality
+    out["throttle"] = c.number(raw, "throttle", p + "throttle", required=False, minimum=0, strict=True)
+    return out
+
+
+def _xy(c, value, key, integer):
+    """Read {x, y}; integer=True for the corner counts (positive integers)."""
+    out = {}
+    for axis in ("x", "y"):
+        v = value.get(axis)
+        if integer:
+            ok = _is_number(v) and math.isfinite(v) and float(v).is_integer() and v > 0
+            if not ok:
+                c.add(f"{key}.{axis}", f"expected a positive integer (inner corners), got {_got(v)}")
+            out[axis] = int(v) if ok else v
+        else:
+            ok = _is_number(v) and math.isfinite(v) and v >= 0
+            if not ok:
+                c.add(f"{key}.{axis}", f"expected a number >= 0 (metres), got {_got(v)}")
+            out[axis] = float(v) if ok else v
+    extra = [k for k in value if k not in ("x", "y")]
+    if extra:
+        c.add(key, f"unknown keys {extra}; expected only x and y")
+    return out
+
+
+def _pattern(c, name, raw):
+    p = f"calibration_patterns.{name}."
+    if not isinstance(raw, dict):
+        c.add(p[:-1], f"expected a mapping of {', '.join(PATTERN_KEYS)}, got {_got(raw)}")
+        raw = {}
+    c.unknown(raw, PATTERN_KEYS, p)
+    out = {k: c.string(raw, k, p + k) for k in ("link", "parent_link")}
+    out["fixed"] = raw.get("fixed")
+    if not isinstance(out["fixed"], bool):
+        c.add(p + "fixed", ("missing required key; " if "fixed" not in raw else "")
+              + f"expected true or false, got {_got(out['fixed'])}")
+    ptype = out["pattern_type"] = raw.get("pattern_type")
+    if ptype not in PATTERN_TYPES:
+        c.add(p + "pattern_type", f"expected one of: {', '.join(PATTERN_TYPES)}, got {_got(ptype)}")
+    charuco = ptype == "charuco"
+    out["dictionary"] = c.string(raw, "dictionary", p + "dictionary", required=charuco)
+    if charuco and isinstance(out["dictionary"], str) and out["dictionary"] not in aruco_dictionaries():
+        c.add(p + "dictionary", f"unknown ArUco dictionary {out['dictionary']!r}"
+              f"{_suggest(out['dictionary'], aruco_dictionaries())}; expected one of: "
+              + ", ".join(aruco_dictionaries()))
+    out["mesh_file"] = c.string(raw, "mesh_file", p + "mesh_file", required=False)
+    border = raw.get("border_size")
+    if _is_number(border):
+        border = {"x": border, "y": border}
+    if isinstance(border, dict):
+        out["border_size"] = _xy(c, border, p + "border_size", integer=False)
+    else:
+        c.add(p + "border_size", ("missing required key; " if border is None else "")
+              + f"expected a number or {{x: .., y: ..}} in metres, got {_got(border)}")
+        out["border_size"] = border
+    dim = raw.get("dimension")
+    if isinstance(dim, dict):
+        out["dimension"] = _xy(c, dim, p + "dimension", integer=True)
+    else:
+        c.add(p + "dimension", ("missing required key; " if dim is None else "")
+              + f"expected {{x: <int>, y: <int>}} (inner corners), got {_got(dim)}")
+        out["dimension"] = dim
+    out["size"] = c.number(raw, "size", p + "size", minimum=0, strict=True)
+    out["inner_size"] = c.number(raw, "inner_size", p + "inner_size", required=charuco, minimum=0,
+                                 strict=True)
+    if charuco and _is_number(out["size"]) and _is_number(out["inner_size"]) \
+            and 0 < out["size"] <= out["inner_size"]:
+        c.add(p + "inner_size", f"the marker ({out['inner_size']}) must be smaller than the "
+                                f"square (size {out['size']})")
+    return out
+
+
+def _links_section(c, section, raw, fields):
+    out = {}
+    for name, entry in raw.items():
+        p = f"{section}.{name}"
+        if not isinstance(entry, dict):
+            c.add(p, f"expected a mapping with {', '.join(fields)}, got {_got(entry)}")
+            continue
+        c.unknown(entry, fields, p + ".")
+        out[str(name)] = plain(entry)
+    return out
+
+
+def _joints(c, raw):
+    out = _links_section(c, "joints", raw, ("params_to_calibrate",))
+    for name, entry in out.items():
+        params = entry.get("params_to_calibrate")
+        key = f"joints.{name}.params_to_calibrate"
+        if not isinstance(params, list) or any(q not in JOINT_PARAMS for q in params):
+            c.add(key, f"expected a list drawn from {', '.join(JOINT_PARAMS)}, got {_got(params)}")
+    return out
+
+
+def _path(c, value, key, base_dir, package_resolver):
+    if not isinstance(value, str) or not value:
+        return None
+    try:
+        return resolve_path(value, base_dir, package_resolver, key=key)
+    except ConfigError as exc:
+        c.problems.extend(exc.problems)
+        return None
+
+
+def _form(c, raw):
+    has_v2, has_v3 = "calibration_pattern" in raw, "calibration_patterns" in raw
+    if has_v2 and has_v3:
+        c.add("calibration_pattern", "both calibration_pattern (version 2) and calibration_patterns "
+                                     "(version 3) are set; keep only one")
+    version = raw.get("version", 2 if has_v2 and not has_v3 else 3)
+    if not _is_number(version) or version not in (2, 3):
+        c.add("version", f"expected 2 or 3, got {_got(version)}")
+        version = 3
+    version = int(version)
+    if version == 3 and has_v2 and not has_v3:
+        c.add("calibration_pattern", "version 3 files use calibration_patterns: {<name>: {...}}")
+    return version, has_v2 and not has_v3
+
+
+def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
+    """Convert a parsed config (version 2 or 3) to the normalised version-3 dict.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed YAML (a ruamel CommentedMap, or plain dict).
+    base_dir : str, optional
+        Folder that relative paths are relative to (the config file's folder).
+    msg_type_lookup : callable, optional
+        ``topic -> message type or None``, tried first to infer a missing modality.
+    package_resolver : callable, optional
+        ``pkg -> folder or None`` for ``package://`` paths.
+
+    Returns
+    -------
+    (dict, list of Problem)
+        The normalised data (see :mod:`atom_rviz_calibration.config`) and the problems found.
+        A value with a problem is kept as written (None when missing).
+    """
+    problems = []
+    c = _Checker(problems)
+    if not isinstance(raw, dict):
+        raise ConfigError(Problem("config", f"expected a mapping at the top level, got {_got(raw)}"))
+    raw = plain(raw)  # ruamel scalars (quoted strings, ScalarFloat) -> str, float, ...
+    c.unknown(raw, TOP_KEYS, "")
+    version, singular = _form(c, raw)
+    data = {"version": version}
+    data["description_file"] = c.string(raw, "description_file", "description_file")
+    data["description_path"] = _path(c, data["description_file"], "description_file", base_dir,
+                                     package_resolver)
+    data["bag_file"] = c.string(raw, "bag_file", "bag_file", required=False)
+    data["bag_path"] = _path(c, data["bag_file"], "bag_file", base_dir, package_resolver)
+    data["world_link"] = c.string(raw, "world_link", "world_link")
+    data["anchored_sensor"] = c.string(raw, "anchored_sensor", "anchored_sensor", required=False)
+    duration = c.number(raw, "max_duration_between_msgs", "max_duration_between_msgs", minimum=0)
+    if _is_number(duration) and version == 2:
+        duration = duration / 1000.0  # version 2 writes milliseconds
+    data["max_duration_between_msgs"] = duration
+    data["package_name"] = c.string(raw, "package_name", "package_name", required=False)
+    sensors = c.mapping(raw, "sensors", "sensors")
+    if "sensors" in raw and isinstance(raw["sensors"], dict) and not sensors:
+        c.add("sensors", "expected at least one sensor")
+    data["sensors"] = {str(n): _sensor(c, n, s, msg_type_lookup) for n, s in sensors.items()}
+    if singular:
+        patterns = {V2_PATTERN_NAME: c.mapping(raw, "calibration_pattern",
+                                                f"calibration_patterns.{V2_PATTERN_NAME}")}
+    else:
+        patterns = c.mapping(raw, "calibration_patterns", "calibration_patterns")
+        if "calibration_patterns" in raw and isinstance(raw["calibration_patterns"], dict) and not patterns:
+            c.add("calibration_patterns", "expected at least one pattern")
+    data["calibration_patterns"] = {str(n): _pattern(c, n, p) for n, p in patterns.items()}
+    data["additional_tfs"] = _links_section(c, "additional_tfs", c.mapping(
+        raw, "additional_tfs", "additional_tfs", required=False), ("parent_link", "child_link"))
+    data["joints"] = _joints(c, c.mapping(raw, "joints", "joints", required=False))
+    return data, problems
