@@ -1,0 +1,119 @@
+"""Normal equations with the per-collection pattern poses eliminated (Schur complement).
+
+``H = [[Hgg, Hgl], [Hlg, Hll]]`` with ``Hll`` block diagonal (one 6x6 block per collection), so
+the reduced system ``S dg = -b`` is only ``n_global`` wide and the local steps follow per block.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+LOSSES = ("linear", "huber", "soft_l1")
+
+
+def rho(s, loss, k):
+    """Robust cost ``rho(s)`` and weight ``rho'(s)`` of squared residuals ``s`` (scipy's definitions)."""
+    if loss == "linear":
+        return s, np.ones_like(s)
+    if loss == "huber":
+        k2 = k * k
+        big = s > k2
+        rs = np.sqrt(np.where(big, s, 1.0))
+        return np.where(big, 2 * k * rs - k2, s), np.where(big, k / rs, 1.0)
+    if loss == "soft_l1":
+        z = np.sqrt(1 + s / (k * k))
+        return 2 * k * k * (z - 1), 1.0 / z
+    raise ValueError(f"loss must be one of {LOSSES}, got {loss!r}")
+
+
+def cost(blocks, loss="linear", k=1.0):
+    """0.5 * sum of rho(r^2) over all blocks."""
+    return 0.5 * sum(float(np.sum(rho(b.r * b.r, loss, k)[0])) for b in blocks)
+
+
+@dataclass
+class Normal:
+    """Hgg (G, G), gg (G,), Hgl (C, G, 6), Hll (C, 6, 6), gl (C, 6) — gradients are J^T W r."""
+    Hgg: np.ndarray
+    gg: np.ndarray
+    Hgl: np.ndarray
+    Hll: np.ndarray
+    gl: np.ndarray
+
+
+def _segments(ci):
+    """(collection, start, stop) runs of a sorted collection-index array."""
+    if len(ci) == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(ci)) + 1
+    starts = np.r_[0, cuts]
+    stops = np.r_[cuts, len(ci)]
+    return list(zip(ci[starts].tolist(), starts.tolist(), stops.tolist()))
+
+
+def build(blocks, n_global, n_local, loss="linear", k=1.0):
+    """Accumulate the (robustly weighted) normal equations of residual blocks."""
+    G, C = n_global, n_local
+    Hgg, gg = np.zeros((G, G)), np.zeros(G)
+    Hgl, Hll, gl = np.zeros((C, G, 6)), np.zeros((C, 6, 6)), np.zeros((C, 6))
+    for b in blocks:
+        w = rho(b.r * b.r, loss, k)[1]
+        kg = len(b.gcols)
+        if kg:
+            Jw = b.Jg * w[:, None]
+            Hgg[np.ix_(b.gcols, b.gcols)] += Jw.T @ b.Jg
+            gg[b.gcols] += Jw.T @ b.r
+        if b.Jl is None:
+            continue
+        M = np.concatenate([b.Jg, b.Jl], axis=1)
+        Mw = M * w[:, None]
+        R = np.concatenate([b.Jl, b.r[:, None]], axis=1)
+        for c, i0, i1 in _segments(b.ci):
+            Z = Mw[i0:i1].T @ R[i0:i1]             # (kg + 6, 7)
+            if kg:
+                Hgl[c][b.gcols] += Z[:kg, :6]
+            Hll[c] += Z[kg:, :6]
+            gl[c] += Z[kg:, 6]
+    return Normal(Hgg, gg, Hgl, Hll, gl)
+
+
+def _inv_blocks(H, rcond=1e-12):
+    """Pseudo-inverse of every 6x6 block (symmetric PSD), exact on the observed subspace."""
+    vals, vecs = np.linalg.eigh(H)
+    tol = rcond * np.maximum(vals[:, -1:], 1e-300)
+    inv = np.where(vals > tol, 1.0 / np.where(vals > tol, vals, 1.0), 0.0)
+    return np.einsum("cij,cj,ckj->cik", vecs, inv, vecs), (vals > tol).sum(axis=1)
+
+
+def reduced(ne, lam=0.0):
+    """Schur complement ``S``, right-hand side ``b`` and the damped block inverses.
+
+    Marquardt damping: every diagonal entry multiplied by ``1 + lam`` (plus a tiny floor).
+    Returns (S, b, Hll_inv, local_rank) with ``local_rank`` (C,) the rank of each pattern block.
+    """
+    Hgg = ne.Hgg.copy()
+    Hll = ne.Hll.copy()
+    if lam > 0:
+        dg = np.diag(Hgg)
+        Hgg[np.diag_indices_from(Hgg)] += lam * dg + 1e-12 * lam
+        idx = np.arange(6)
+        Hll[:, idx, idx] += lam * Hll[:, idx, idx] + 1e-12 * lam
+    Hinv, rank = _inv_blocks(Hll)
+    E = ne.Hgl @ Hinv                               # (C, G, 6)
+    S = Hgg - np.einsum("cij,ckj->ik", E, ne.Hgl)
+    b = ne.gg - np.einsum("cij,cj->i", E, ne.gl)
+    return S, b, Hinv, rank
+
+
+def solve_step(ne, lam):
+    """LM step ``(dg, dl)`` minimising the damped quadratic model."""
+    S, b, Hinv, _ = reduced(ne, lam)
+    G = len(b)
+    if G:
+        try:
+            dg = -np.linalg.solve(S, b)
+        except np.linalg.LinAlgError:
+            dg = -np.linalg.lstsq(S, b, rcond=None)[0]
+    else:
+        dg = np.zeros(0)
+    dl = -np.einsum("cij,cj->ci", Hinv, ne.gl + np.einsum("cgi,g->ci", ne.Hgl, dg)) if len(ne.gl) else None
+    return dg, dl

@@ -1,0 +1,216 @@
+"""Residuals and their analytic Jacobians, vectorised over all measurements of a sensor.
+
+Parametrisation (local increments, re-based after every accepted step): the atomic transform is
+``A = A0 @ [R(w) | t]`` and the pattern pose ``B = B0 @ [R(w) | t]``, with ``w`` a rotation vector
+(rad) and ``t`` metres, both at zero at the current estimate; parameter order ``[wx wy wz tx ty tz]``.
+Intrinsics are absolute ``[fx fy cx cy d...]``.
+
+Residuals are divided by the sensor's noise sigma (dimensionless):
+- rgb: projected corner minus detected corner, u and v rows interleaved (px / sigma);
+- lidar3d / lidar2d / depth: board points' distance to the pattern plane and limit points'
+  signed in-plane distance to the nearest board edge (m / sigma).
+Pure numpy / OpenCV; never imports rospy.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import camera as cam
+
+
+@dataclass
+class State:
+    """The estimate: atomic transforms ``A`` {sensor: (4, 4)}, pattern poses ``B`` (Cb, 4, 4)
+    (``Cb`` = 1 when the pattern is fixed), intrinsics ``K`` {camera: vector}."""
+    A: dict
+    B: np.ndarray
+    K: dict
+
+    def copy(self):
+        return State({k: v.copy() for k, v in self.A.items()}, self.B.copy(), {k: v.copy() for k, v in self.K.items()})
+
+
+class Layout:
+    """Indices of the global parameters (atomic transforms, intrinsics, a fixed pattern pose).
+
+    Per-collection pattern poses (when the pattern is not fixed) are *local* blocks of 6.
+    """
+
+    def __init__(self, problem):
+        self.atomic, self.intr, n = {}, {}, 0
+        self.names = []
+        for s in problem.sensors:
+            if not s.anchored:
+                self.atomic[s.name] = np.arange(n, n + 6)
+                self.names += [(s.name, a) for a in ("rx", "ry", "rz", "tx", "ty", "tz")]
+                n += 6
+        if problem.options.optimize_intrinsics:
+            for s in problem.sensors:
+                if s.is_camera:
+                    k = len(s.intrinsics)
+                    self.intr[s.name] = np.arange(n, n + k)
+                    self.names += [(s.name + " intrinsics", a) for a in
+                                   ["fx", "fy", "cx", "cy"] + [f"d{i}" for i in range(k - 4)]]
+                    n += k
+        self.pattern = None
+        if problem.pattern_fixed:
+            self.pattern = np.arange(n, n + 6)
+            self.names += [(problem.pattern_name, a) for a in ("rx", "ry", "rz", "tx", "ty", "tz")]
+            n += 6
+        self.n_global = n
+        self.n_local = 0 if problem.pattern_fixed else len(problem.collections)
+
+
+@dataclass
+class Block:
+    """Residuals of one sensor. ``Jg`` columns are ``gcols`` of the global vector; ``Jl`` (m, 6) is
+    w.r.t. the pattern pose of collection ``ci`` (None when the pattern is fixed)."""
+    sensor: object
+    r: np.ndarray
+    ci: np.ndarray
+    Jg: np.ndarray = None
+    gcols: np.ndarray = None
+    Jl: np.ndarray = None
+
+
+def _pattern_world(problem, state):
+    """T_world_pattern per collection, (C, 4, 4)."""
+    B = state.B if not problem.pattern_fixed else np.repeat(state.B[:1], len(problem.collections), axis=0)
+    return problem.W @ B
+
+
+def _cam_block(problem, s, state, Twb, jac):
+    A = state.A[s.name]
+    PA = s.P @ A                                   # world -> calibration_child
+    Tws = PA @ s.Q                                 # world -> camera
+    M = np.linalg.inv(Tws) @ Twb                   # pattern -> camera, (C, 4, 4)
+    ci, X = s.ci, s.X
+    Mr = M[ci]
+    x = np.einsum("nij,nj->ni", Mr[:, :3, :3], X) + Mr[:, :3, 3]
+    vec = state.K.get(s.name, s.intrinsics)
+    if not jac:
+        uv = cam.project(x, s.model, vec)
+        return Block(s, ((uv - s.uv) / s.sigma).ravel(), np.repeat(ci, 2))
+    uv, Jx, Jk = cam.project(x, s.model, vec, jacobian=True)
+    N = np.linalg.inv(PA) @ Twb                    # pattern -> calibration_child
+    Nr = N[ci]
+    y = np.einsum("nij,nj->ni", Nr[:, :3, :3], X) + Nr[:, :3, 3]
+    RQi = np.swapaxes(s.Q[:, :3, :3], 1, 2)[ci]    # calibration_child -> camera rotation
+    JQ = Jx @ RQi                                  # (n, 2, 3)
+    JM = Jx @ Mr[:, :3, :3]
+    cols, parts = [], []
+    if not s.anchored:
+        parts += [np.cross(JQ, y[:, None, :]), -JQ]
+        cols.append(problem.layout.atomic[s.name])
+    if s.name in problem.layout.intr:
+        parts.append(Jk)
+        cols.append(problem.layout.intr[s.name])
+    Jp = np.concatenate([-np.cross(JM, X[:, None, :]), JM], axis=2)
+    if problem.pattern_fixed:
+        parts.append(Jp)
+        cols.append(problem.layout.pattern)
+        Jl = None
+    else:
+        Jl = Jp.reshape(-1, 6) / s.sigma
+    m = 2 * len(ci)
+    Jg = (np.concatenate(parts, axis=2).reshape(m, -1) / s.sigma) if parts else np.zeros((m, 0))
+    gcols = np.concatenate(cols) if cols else np.zeros(0, int)
+    return Block(s, ((uv - s.uv) / s.sigma).ravel(), np.repeat(ci, 2), Jg, gcols, Jl)
+
+
+def edge_rows(problem, Xp, is_limit):
+    """Unit row ``e`` (n, 3) and offset ``o`` (n,) with residual ``e . X - o`` for every point.
+
+    Board points: distance to the plane (``e = z``). Limit points: signed distance to the nearest
+    board edge, positive inside (``x - xmin``, ``xmax - x``, ``y - ymin``, ``ymax - y``).
+    """
+    n = len(Xp)
+    e = np.zeros((n, 3))
+    o = np.zeros(n)
+    e[:, 2] = 1.0
+    if is_limit.any():
+        x0, x1, y0, y1 = problem.pattern.extent
+        L = Xp[is_limit]
+        d = np.column_stack([L[:, 0] - x0, x1 - L[:, 0], L[:, 1] - y0, y1 - L[:, 1]])
+        k = np.argmin(np.abs(d), axis=1)
+        el = np.zeros((len(L), 3))
+        el[k == 0, 0], el[k == 1, 0], el[k == 2, 1], el[k == 3, 1] = 1.0, -1.0, 1.0, -1.0
+        e[is_limit] = el
+        o[is_limit] = np.array([x0, -x1, y0, -y1])[k]
+    return e, o
+
+
+def _lidar_block(problem, s, state, Twb, jac):
+    A = state.A[s.name]
+    G = np.linalg.inv(Twb) @ s.P @ A               # calibration_child -> pattern, (C, 4, 4)
+    ci = s.ci
+    Qr, Gr = s.Q[ci], G[ci]
+    q = np.einsum("nij,nj->ni", Qr[:, :3, :3], s.points) + Qr[:, :3, 3]
+    Xp = np.einsum("nij,nj->ni", Gr[:, :3, :3], q) + Gr[:, :3, 3]
+    e, o = edge_rows(problem, Xp, s.is_limit)
+    if s.limit_offset is not None:
+        o = o + s.limit_offset
+    r = (np.einsum("ni,ni->n", e, Xp) - o) / s.sigma
+    if not jac:
+        return Block(s, r, ci)
+    cols, parts = [], []
+    if not s.anchored:
+        eR = np.einsum("ni,nij->nj", e, Gr[:, :3, :3])
+        parts += [-np.cross(eR, q), eR]
+        cols.append(problem.layout.atomic[s.name])
+    Jp = np.concatenate([np.cross(e, Xp), -e], axis=1)
+    if problem.pattern_fixed:
+        parts.append(Jp)
+        cols.append(problem.layout.pattern)
+        Jl = None
+    else:
+        Jl = Jp / s.sigma
+    Jg = (np.concatenate(parts, axis=1) / s.sigma) if parts else np.zeros((len(r), 0))
+    gcols = np.concatenate(cols) if cols else np.zeros(0, int)
+    return Block(s, r, ci, Jg, gcols, Jl)
+
+
+def evaluate(problem, state, jac=False):
+    """Residual blocks (one per sensor) at ``state``; with Jacobians when ``jac``."""
+    Twb = _pattern_world(problem, state)
+    return [(_cam_block if s.is_camera else _lidar_block)(problem, s, state, Twb, jac) for s in problem.sensors]
+
+
+def exp_increment(delta):
+    """(4, 4) ``[R(w) | t]`` from a 6-vector ``[w, t]``."""
+    from ..transforms import matrix_from_rotvec
+    T = np.eye(4)
+    T[:3, :3] = matrix_from_rotvec(delta[:3])
+    T[:3, 3] = delta[3:6]
+    return T
+
+
+def _exp_batch(d):
+    """(n, 4, 4) from (n, 6) increments (Rodrigues, vectorised)."""
+    w, t = d[:, :3], d[:, 3:]
+    th = np.linalg.norm(w, axis=1)
+    small = th < 1e-12
+    k = w / np.where(small, 1.0, th)[:, None]
+    K = np.zeros((len(d), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K = K - np.swapaxes(K, 1, 2)
+    s, c = np.sin(th)[:, None, None], (1 - np.cos(th))[:, None, None]
+    T = np.tile(np.eye(4), (len(d), 1, 1))
+    T[:, :3, :3] += s * K + c * (K @ K)
+    T[:, :3, 3] = t
+    return T
+
+
+def apply_step(problem, state, dg, dl):
+    """New State after global step ``dg`` (n_global,) and local steps ``dl`` (C, 6) or None."""
+    lay = problem.layout
+    out = state.copy()
+    for name, idx in lay.atomic.items():
+        out.A[name] = state.A[name] @ exp_increment(dg[idx])
+    for name, idx in lay.intr.items():
+        out.K[name] = state.K[name] + dg[idx]
+    if lay.pattern is not None:
+        out.B = state.B @ exp_increment(dg[lay.pattern])[None]
+    elif dl is not None:
+        out.B = state.B @ _exp_batch(dl)
+    return out

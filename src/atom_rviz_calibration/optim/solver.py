@@ -1,0 +1,124 @@
+"""Levenberg-Marquardt on the manifold of rigid transforms, Schur-eliminating the pattern poses.
+
+Every iteration evaluates residuals + analytic Jacobians once, builds the reduced normal
+equations (``n_global`` wide) and tries damped steps until the (robust) cost decreases. The best
+iterate is always the current one, so a stop request returns it. Pure numpy; never imports rospy.
+"""
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import normal
+from .covariance import check_observability
+from .errors import CalibrationError
+from .residuals import apply_step, evaluate
+
+
+@dataclass
+class SolveResult:
+    """Outcome of :func:`solve`.
+
+    Attributes
+    ----------
+    state : State            the best estimate
+    status : str             "converged" | "stopped" | "failed" (max iterations -> "converged"
+                             with a message saying so is not used: it is "failed")
+    message : str
+    iterations : int
+    elapsed : float          seconds
+    history : list of dict   one progress record per iteration
+    """
+    state: object
+    status: str
+    message: str
+    iterations: int
+    elapsed: float
+    history: list = field(default_factory=list)
+
+
+def sensor_rms(problem, blocks):
+    """{sensor: RMS residual in the sensor's units (px or m)}."""
+    return {b.sensor.name: float(np.sqrt(np.mean(b.r * b.r))) * b.sensor.sigma if len(b.r) else float("nan")
+            for b in blocks}
+
+
+def _record(problem, it, blocks, t0, status, message=""):
+    return {"iteration": it, "total_error": float(sum(np.sum(b.r * b.r) for b in blocks)),
+            "sensor_rms": sensor_rms(problem, blocks), "units": {s.name: s.units for s in problem.sensors},
+            "elapsed": time.monotonic() - t0, "status": status, "message": message}
+
+
+def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
+    """Minimise the (robust) sum of squared normalised residuals from ``state``.
+
+    Parameters
+    ----------
+    problem : Problem
+    state : State            the initial estimate (not modified)
+    progress : callable(dict) or None
+        Called at iteration 0 and after every accepted step with ``iteration, total_error,
+        sensor_rms {name: value}, units {name: "px"|"m"}, elapsed, status, message``.
+    should_stop : callable() -> bool, or None
+        Polled between steps; when it returns True the best iterate so far is returned, "stopped".
+    check_gauge : bool
+        Raise :class:`UnobservableError` if the problem is not fully constrained at the start.
+
+    Raises
+    ------
+    UnobservableError, CalibrationError
+    """
+    opt = problem.options
+    loss, k = opt.loss, float(opt.f_scale)
+    lay = problem.layout
+    t0 = time.monotonic()
+    blocks = evaluate(problem, state, jac=True)
+    for b in blocks:
+        if not np.all(np.isfinite(b.r)):
+            raise CalibrationError(f"sensor '{b.sensor.name}': initial residuals are not finite "
+                                   "(points behind a camera or a degenerate initial pose?)")
+    f = normal.cost(blocks, loss, k)
+    history = [_record(problem, 0, blocks, t0, "starting")]
+    if progress:
+        progress(history[-1])
+    ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
+    if check_gauge:
+        check_observability(problem, ne)
+    lam, status, message, it = 1e-4, None, "", 0
+    while status is None:
+        if should_stop and should_stop():
+            status, message = "stopped", f"stopped by request after {it} iterations"
+            break
+        if it >= opt.max_iterations:
+            status, message = "failed", f"did not converge in {opt.max_iterations} iterations"
+            break
+        accepted = False
+        for _ in range(30):
+            dg, dl = normal.solve_step(ne, lam)
+            trial = apply_step(problem, state, dg, dl)
+            tblocks = evaluate(problem, trial, jac=False)
+            ft = normal.cost(tblocks, loss, k)
+            if np.isfinite(ft) and ft < f:
+                accepted = True
+                break
+            lam *= 10.0
+        step = max(np.max(np.abs(dg), initial=0.0), np.max(np.abs(dl), initial=0.0) if dl is not None else 0.0)
+        if not accepted:
+            status = "converged"
+            message = f"converged: no step decreases the cost (after {it} iterations)"
+            break
+        it += 1
+        decrease = (f - ft) / max(f, 1e-300)
+        state, f = trial, ft
+        lam = max(lam / 10.0, 1e-9)
+        blocks = evaluate(problem, state, jac=True)
+        if decrease < opt.ftol or step < opt.xtol:
+            status = "converged"
+            message = (f"converged after {it} iterations (relative cost decrease {decrease:.1e}, "
+                       f"largest step {step:.1e})")
+        history.append(_record(problem, it, blocks, t0, "running" if status is None else status, message))
+        if progress:
+            progress(history[-1])
+        if status is None:
+            ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
+    return SolveResult(state, status, message, it, time.monotonic() - t0, history)
