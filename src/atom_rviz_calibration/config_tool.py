@@ -1,0 +1,119 @@
+"""``config_tool``: load / validate / save / find a config.yml, answering with ONE JSON object.
+
+The RViz panel runs it as a child process (no shell) and parses stdout; nothing else is ever
+printed there (diagnostics go to stderr). Commands::
+
+    config_tool load PATH        {"ok": true, "path", "version", "config", "problems": [{key, message}]}
+    config_tool validate PATH    same as load (problems are not fatal: exit 0)
+    config_tool save PATH        stdin {"changes": {dotted_key: value}} (normalised keys, seconds)
+                                 -> {"ok": true, "path", "version", "config", "problems": []}
+                                 invalid -> {"ok": false, "error", "problems": [...]}, exit 1,
+                                 nothing written
+    config_tool find PACKAGE     {"ok": true, "path": "<pkg>/calibration/config.yml"}
+
+Exit codes: 0 success, 1 invalid config on save, 2 unreadable / unparsable input, unknown package,
+bad arguments, 3 internal error. Failures are ``{"ok": false, "error": "..."}``.
+"""
+import argparse
+import contextlib
+import json
+import math
+import sys
+import traceback
+
+from .config import find_package_config, load_config, save_config
+from .errors import ConfigError
+
+__all__ = ["main", "run"]
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # never print usage to stdout or exit behind our back
+        raise _UsageError(f"{message} (usage: {self.format_usage().strip()})")
+
+
+def _parser():
+    parser = _Parser(prog="config_tool", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, what in (("load", "PATH"), ("validate", "PATH"), ("save", "PATH"), ("find", "PACKAGE")):
+        sub.add_parser(name).add_argument("target", metavar=what)
+    return parser
+
+
+def _finite(value):
+    """JSON cannot hold NaN/inf (a config may contain .nan, already reported as a problem)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
+
+
+def _loaded(cfg):
+    return {"ok": True, "path": cfg.path, "version": cfg.version, "config": cfg.data,
+            "problems": [p.as_dict() for p in cfg.problems]}
+
+
+def _read_changes(stdin):
+    try:
+        request = json.load(stdin)
+    except ValueError as exc:
+        raise _UsageError(f"stdin is not JSON: {exc}") from None
+    if not isinstance(request, dict) or not isinstance(request.get("changes", {}), dict):
+        raise _UsageError('stdin must be {"changes": {"dotted.key": value, ...}}')
+    return request.get("changes", {})
+
+
+def run(argv, stdin=None):
+    """Execute one command; return ``(exit_code, reply_dict)``. Never raises on bad input."""
+    code, reply = _run(argv, stdin)
+    return code, _finite(reply)
+
+
+def _run(argv, stdin):
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "find":
+            try:
+                return 0, {"ok": True, "path": find_package_config(args.target)}
+            except ConfigError as exc:
+                return 2, {"ok": False, "error": "; ".join(p.message for p in exc.problems)}
+        if args.command in ("load", "validate"):
+            return 0, _loaded(load_config(args.target))
+        changes = _read_changes(stdin if stdin is not None else sys.stdin)
+        cfg = load_config(args.target)
+    except ConfigError as exc:
+        return 2, {"ok": False, "error": str(exc)}
+    except _UsageError as exc:
+        return 2, {"ok": False, "error": str(exc)}
+    try:
+        save_config(cfg, changes=changes)
+    except ConfigError as exc:
+        return 1, {"ok": False, "error": str(exc), "problems": [p.as_dict() for p in exc.problems]}
+    except OSError as exc:
+        return 2, {"ok": False, "error": f"{cfg.path}: cannot write: {exc}"}
+    return 0, _loaded(cfg)
+
+
+def main(argv=None):
+    """Command-line entry point (scripts/config_tool). Prints one JSON object; returns via exit."""
+    out = sys.stdout
+    with contextlib.redirect_stdout(sys.stderr):  # stray prints (xacro, ...) must not reach stdout
+        try:
+            code, reply = run(sys.argv[1:] if argv is None else argv)
+        except Exception as exc:  # a bug: still answer in JSON, with the trace on stderr
+            traceback.print_exc()
+            code, reply = 3, {"ok": False, "error": f"internal error: {type(exc).__name__}: {exc}"}
+    out.write(json.dumps(reply, allow_nan=False) + "\n")
+    out.flush()
+    sys.exit(code)
+
+
+if __name__ == "__main__":  # python3 -m atom_rviz_calibration.config_tool
+    main()
