@@ -1,0 +1,45 @@
+"""The demo's calibration configuration (mirrors demo/calibration/config.yml) and its board.
+
+Pure Python; never imports rospy. ``demo_config()`` is the normalised (version 3) dict that
+``config.load_config("demo/calibration/config.yml").data`` gives, so the dataset maker works
+before the data layer exists and a test checks the two agree.
+"""
+import copy
+import os
+
+from ..patterns import Pattern
+from .robot import SENSOR_FRAMES
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+CONFIG_FILE = os.path.join(ROOT, "demo", "calibration", "config.yml")
+NOMINAL_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot.urdf")
+TRUE_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot_true.urdf")
+
+TOPICS = {"hand_camera": "/hand_camera/image_raw", "world_camera": "/world_camera/image_raw",
+          "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan"}
+MODALITIES = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
+MSG_TYPES = {"rgb": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
+
+PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pattern_type": "charuco",
+             "dictionary": "DICT_4X4_100", "mesh_file": None, "border_size": {"x": 0.08, "y": 0.08},
+             "dimension": {"x": 11, "y": 8}, "size": 0.06, "inner_size": 0.045}
+
+
+def demo_config(pattern_type="charuco"):
+    """The normalised demo config dict; ``pattern_type`` is ``"charuco"`` or ``"chessboard"``."""
+    if pattern_type not in ("charuco", "chessboard"):
+        raise ValueError(f"pattern_type: expected 'charuco' or 'chessboard', got {pattern_type!r}")
+    pattern = copy.deepcopy(PATTERN_1)
+    pattern["pattern_type"] = pattern_type
+    sensors = {name: {"link": link, "parent_link": parent, "child_link": child, "topic_name": TOPICS[name],
+                      "modality": MODALITIES[name], "throttle": 5.0}
+               for name, (link, parent, child) in SENSOR_FRAMES.items()}
+    return {"description_file": "package://atom_rviz_calibration/demo/urdf/demo_robot.urdf", "bag_file": None,
+            "world_link": "world", "sensors": sensors, "additional_tfs": {}, "joints": {},
+            "calibration_patterns": {"pattern_1": pattern}, "anchored_sensor": None,
+            "max_duration_between_msgs": 0.5, "package_name": "atom_rviz_calibration", "version": 3.0}
+
+
+def demo_pattern(pattern_type="charuco"):
+    """The demo board as a :class:`~atom_rviz_calibration.patterns.Pattern`."""
+    return Pattern(demo_config(pattern_type)["calibration_patterns"]["pattern_1"], name="pattern_1")

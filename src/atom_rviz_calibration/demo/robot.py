@@ -1,0 +1,198 @@
+"""The demo robot: URDF generator (nominal and *true* descriptions) and sensor models.
+
+Frames (fixed names, other modules code against them)::
+
+    world -> base_link -> shoulder_link -> upper_arm_link -> forearm_link -> wrist_link -> ee_link
+          ee_link -> hand_camera_link (hand_camera_joint, atomic) -> hand_camera_optical_frame
+    world -> tripod_base -> tripod_top
+          tripod_top -> world_camera_link (world_camera_joint, atomic) -> world_camera_optical_frame
+          tripod_top -> lidar3d_base_link (lidar3d_joint, atomic) -> lidar3d (data frame)
+    base_link -> lidar2d_link (lidar2d_joint, atomic; data frame)
+
+The *nominal* description is what the user believes; the *true* one differs only at the four
+atomic joints, each by ``T_true = T_nominal @ offset`` with an offset of 2-5 cm and 2-5 degrees
+drawn from a seed (:func:`atomic_offsets`). Pure Python; never imports rospy.
+"""
+import numpy as np
+
+from ..transforms import invert, matrix_from_xyz_rpy, perturb, xyz_rpy_from_matrix
+from ..urdf import Robot
+
+HALF_PI = np.pi / 2
+
+#: sensor name -> its atomic joint
+ATOMIC_JOINTS = {"hand_camera": "hand_camera_joint", "world_camera": "world_camera_joint",
+                 "lidar3d": "lidar3d_joint", "lidar2d": "lidar2d_joint"}
+
+#: sensor name -> (data frame, parent_link, child_link) as in demo/calibration/config.yml
+SENSOR_FRAMES = {
+    "hand_camera": ("hand_camera_optical_frame", "ee_link", "hand_camera_link"),
+    "world_camera": ("world_camera_optical_frame", "tripod_top", "world_camera_link"),
+    "lidar3d": ("lidar3d", "tripod_top", "lidar3d_base_link"),
+    "lidar2d": ("lidar2d_link", "base_link", "lidar2d_link"),
+}
+
+#: arm joints, in chain order: name -> (lower, upper) limits, radians
+ARM_JOINTS = {"shoulder_pan_joint": (-2.5, 2.5), "shoulder_lift_joint": (-2.0, 2.0),
+              "elbow_joint": (-2.5, 2.5), "wrist_joint": (-2.2, 2.2),
+              "wrist_roll_joint": (-3.0, 3.0)}
+
+#: camera models: width, height (px), fx, fy, cx, cy (px), plumb_bob D (5,)
+CAMERAS = {
+    "hand_camera": dict(width=640, height=480, fx=500.0, fy=500.0, cx=319.5, cy=239.5, D=[0.0] * 5),
+    "world_camera": dict(width=640, height=480, fx=600.0, fy=600.0, cx=319.5, cy=239.5, D=[0.0] * 5),
+}
+
+#: 3D LiDAR (VLP-16-like): ring elevations (rad), azimuth step (rad), range limits (m)
+LIDAR3D = dict(elevations=np.deg2rad(np.linspace(-15.0, 15.0, 16)), azimuth_step=np.deg2rad(0.2),
+               range_min=0.3, range_max=100.0)
+#: 2D LiDAR: LaserScan geometry
+LIDAR2D = dict(angle_min=-np.deg2rad(135.0), angle_max=np.deg2rad(135.0), angle_increment=np.deg2rad(0.25),
+               range_min=0.05, range_max=20.0)
+
+# (name, type, parent, child, xyz, rpy, axis); revolute limits come from ARM_JOINTS
+_JOINTS = [
+    ("world_to_base", "fixed", "world", "base_link", (0, 0, 0), (0, 0, 0), None),
+    ("shoulder_pan_joint", "revolute", "base_link", "shoulder_link", (-0.1, 0, 0.35), (0, 0, 0), (0, 0, 1)),
+    ("shoulder_lift_joint", "revolute", "shoulder_link", "upper_arm_link", (0, 0, 0.15), (0, 0, 0), (0, 1, 0)),
+    ("elbow_joint", "revolute", "upper_arm_link", "forearm_link", (0, 0, 0.45), (0, 0, 0), (0, 1, 0)),
+    ("wrist_joint", "revolute", "forearm_link", "wrist_link", (0, 0, 0.40), (0, 0, 0), (0, 1, 0)),
+    ("wrist_roll_joint", "revolute", "wrist_link", "ee_link", (0, 0, 0.10), (0, 0, 0), (0, 0, 1)),
+    ("hand_camera_joint", "fixed", "ee_link", "hand_camera_link", (0.06, 0, 0.04), (0, -HALF_PI, 0), None),
+    ("hand_camera_optical_joint", "fixed", "hand_camera_link", "hand_camera_optical_frame", (0, 0, 0),
+     (-HALF_PI, 0, -HALF_PI), None),
+    ("world_to_tripod", "fixed", "world", "tripod_base", (0.5, 0.9, 0), (0, 0, 0), None),
+    ("tripod_joint", "fixed", "tripod_base", "tripod_top", (0, 0, 1.0), (0, 0, 0), None),
+    ("world_camera_joint", "fixed", "tripod_top", "world_camera_link", (0.05, 0, 0), (0, 0.34, -0.69), None),
+    ("world_camera_optical_joint", "fixed", "world_camera_link", "world_camera_optical_frame", (0, 0, 0),
+     (-HALF_PI, 0, -HALF_PI), None),
+    ("lidar3d_joint", "fixed", "tripod_top", "lidar3d_base_link", (0, 0, 0.12), (0, 0.40, -0.69), None),
+    ("lidar3d_optical_joint", "fixed", "lidar3d_base_link", "lidar3d", (0, 0, 0.0377), (0, 0, 0), None),
+    ("lidar2d_joint", "fixed", "base_link", "lidar2d_link", (0.32, 0, 0.40), (0, 0, 0), None),
+]
+
+# link -> visual primitive (geometry xml, origin xyz, rgba)
+_VISUALS = {
+    "base_link": ('<box size="0.6 0.5 0.35"/>', (0, 0, 0.175), "0.3 0.3 0.35 1"),
+    "shoulder_link": ('<cylinder radius="0.07" length="0.15"/>', (0, 0, 0.075), "0.9 0.5 0.1 1"),
+    "upper_arm_link": ('<cylinder radius="0.05" length="0.45"/>', (0, 0, 0.225), "0.9 0.5 0.1 1"),
+    "forearm_link": ('<cylinder radius="0.04" length="0.40"/>', (0, 0, 0.2), "0.9 0.5 0.1 1"),
+    "wrist_link": ('<cylinder radius="0.035" length="0.10"/>', (0, 0, 0.05), "0.2 0.2 0.2 1"),
+    "ee_link": ('<box size="0.08 0.08 0.04"/>', (0, 0, 0.02), "0.2 0.2 0.2 1"),
+    "hand_camera_link": ('<box size="0.03 0.08 0.03"/>', (0, 0, 0), "0.1 0.1 0.8 1"),
+    "tripod_base": ('<cylinder radius="0.02" length="1.0"/>', (0, 0, 0.5), "0.5 0.5 0.5 1"),
+    "tripod_top": ('<box size="0.12 0.12 0.02"/>', (0, 0, 0), "0.5 0.5 0.5 1"),
+    "world_camera_link": ('<box size="0.04 0.10 0.04"/>', (0, 0, 0), "0.1 0.1 0.8 1"),
+    "lidar3d_base_link": ('<cylinder radius="0.0516" length="0.0717"/>', (0, 0, 0.0359), "0.2 0.6 0.2 1"),
+    "lidar2d_link": ('<cylinder radius="0.03" length="0.05"/>', (0, 0, 0), "0.2 0.6 0.2 1"),
+}
+
+
+def _fmt(vals):
+    return " ".join(f"{float(v):.12g}" for v in vals)
+
+
+def nominal_origins():
+    """``{joint name: T_parent_child (4, 4)}`` of every joint of the nominal description."""
+    return {name: matrix_from_xyz_rpy(xyz, rpy) for name, _t, _p, _c, xyz, rpy, _a in _JOINTS}
+
+
+def atomic_offsets(seed=0):
+    """The true-minus-nominal offsets of the atomic joints, drawn from ``seed``.
+
+    Returns
+    -------
+    dict[str, ndarray (4, 4)]
+        Per sensor, ``offset`` such that ``T_true = T_nominal @ offset``; translation norm in
+        [0.02, 0.05] m, rotation angle in [2, 5] degrees, directions uniform on the sphere.
+    """
+    rng = np.random.default_rng([seed, 29])
+    out = {}
+    for sensor in ATOMIC_JOINTS:  # fixed order, so a seed always gives the same offsets
+        t = rng.uniform(0.02, 0.05)
+        r = np.deg2rad(rng.uniform(2.0, 5.0))
+        out[sensor] = perturb(np.eye(4), t, r, rng)
+    return out
+
+
+def urdf_text(origins=None, name="atom_demo_robot"):
+    """URDF XML text of the demo robot, with joint origins ``origins`` ({joint: (4, 4)}) when given."""
+    origins = {**nominal_origins(), **(origins or {})}
+    lines = ['<?xml version="1.0"?>',
+             "<!-- Generated by atom_rviz_calibration.demo.robot; do not edit by hand. -->",
+             f'<robot name="{name}">',
+             '  <material name="demo_grey"><color rgba="0.5 0.5 0.5 1"/></material>',
+             '  <link name="world"/>']
+    for name_j, jtype, parent, child, _xyz, _rpy, axis in _JOINTS:
+        vis = _VISUALS.get(child)
+        if vis is None:
+            lines.append(f'  <link name="{child}"/>')
+        else:
+            geom, xyz, rgba = vis
+            lines += [f'  <link name="{child}">', "    <visual>", f'      <origin xyz="{_fmt(xyz)}" rpy="0 0 0"/>',
+                      f"      <geometry>{geom}</geometry>",
+                      f'      <material name="{child}_colour"><color rgba="{rgba}"/></material>',
+                      "    </visual>", "  </link>"]
+        xyz, rpy = xyz_rpy_from_matrix(origins[name_j])
+        lines += [f'  <joint name="{name_j}" type="{jtype}">', f'    <parent link="{parent}"/>',
+                  f'    <child link="{child}"/>', f'    <origin xyz="{_fmt(xyz)}" rpy="{_fmt(rpy)}"/>']
+        if axis is not None:
+            lo, hi = ARM_JOINTS[name_j]
+            lines += [f'    <axis xyz="{_fmt(axis)}"/>',
+                      f'    <limit lower="{lo}" upper="{hi}" effort="100" velocity="1.5"/>']
+        lines.append("  </joint>")
+    lines.append("</robot>")
+    return "\n".join(lines) + "\n"
+
+
+def nominal_urdf():
+    """URDF text of the nominal description (committed as demo/urdf/demo_robot.urdf)."""
+    return urdf_text()
+
+
+def true_origins(seed=0):
+    """``{atomic joint name: T_parent_child (4, 4)}`` of the true description."""
+    nominal = nominal_origins()
+    return {ATOMIC_JOINTS[s]: nominal[ATOMIC_JOINTS[s]] @ off for s, off in atomic_offsets(seed).items()}
+
+
+def true_urdf(seed=0):
+    """URDF text of the true description for ``seed`` (seed 0: demo/urdf/demo_robot_true.urdf)."""
+    return urdf_text(true_origins(seed), name="atom_demo_robot")
+
+
+def nominal_robot():
+    """The nominal description as a :class:`~atom_rviz_calibration.urdf.Robot`."""
+    return Robot(nominal_urdf(), source="demo nominal robot")
+
+
+def true_robot(seed=0):
+    """The true description for ``seed`` as a :class:`~atom_rviz_calibration.urdf.Robot`."""
+    return Robot(true_urdf(seed), source=f"demo true robot (seed {seed})")
+
+
+def camera_matrix(sensor):
+    """``(K (3, 3), D (5,), width, height)`` of demo camera ``sensor``."""
+    c = CAMERAS[sensor]
+    K = np.array([[c["fx"], 0.0, c["cx"]], [0.0, c["fy"], c["cy"]], [0.0, 0.0, 1.0]])
+    return K, np.array(c["D"], dtype=float), c["width"], c["height"]
+
+
+def camera_info_dict(sensor):
+    """The dataset's ``sensors.<s>.camera_info`` (sensor_msgs/CameraInfo fields) of a demo camera."""
+    K, D, w, h = camera_matrix(sensor)
+    P = np.hstack([K, np.zeros((3, 1))])
+    return {"height": h, "width": w, "distortion_model": "plumb_bob", "D": [float(v) for v in D],
+            "K": [float(v) for v in K.ravel()], "R": [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0],
+            "P": [float(v) for v in P.ravel()]}
+
+
+def sensor_pose(robot, sensor, joints):
+    """``T_world_<data frame>`` (4, 4) of ``sensor`` on ``robot`` at ``joints`` ({name: rad})."""
+    return robot.fk("world", SENSOR_FRAMES[sensor][0], joints)
+
+
+def offset_between(nominal, true, sensor):
+    """``inv(T_nominal) @ T_true`` (4, 4) of ``sensor``'s atomic joint between two Robots."""
+    j = ATOMIC_JOINTS[sensor]
+    return invert(nominal.joints[j].origin) @ true.joints[j].origin

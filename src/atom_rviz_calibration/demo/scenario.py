@@ -1,0 +1,148 @@
+"""The scripted, seeded sequence of stops of the demo: arm joint positions + true board pose.
+
+Geometry (``world`` = ``base_link``; x forward, z up): the board stands 1.3-1.9 m in front of the
+robot, |y| <= 0.35 m, its lower edge 0.12-0.22 m above the floor so the 2D LiDAR's scan plane
+(0.40 m) cuts it, its printed face turned towards a point between the arm and the tripod (with
+random tilts of about 15 degrees). The arm points the hand camera at the board from 0.55-1.45 m (as close as it reaches)
+(analytic IK of the planar lift/elbow/wrist chain, pan towards the board). Some stops are
+partial on purpose: ``"no_hand"`` (arm parked, looking away), ``"high"`` (board raised above the
+scan plane), ``"side"`` (board far to the right, outside the world camera's view).
+Pure Python; never imports rospy.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..transforms import matrix_from_rotvec, transform
+from .robot import ARM_JOINTS
+
+KINDS = ("all", "no_hand", "high", "side")
+_KIND_P = (0.76, 0.08, 0.08, 0.08)
+_VIEWPOINT = np.array([0.45, 0.40, 0.75])  # the board's printed face turns towards this point
+_SHOULDER = np.array([-0.1, 0.0, 0.50])   # lift joint position in world (pan axis at x=-0.1, y=0)
+_L1, _L2, _WRIST_TO_CAM = 0.45, 0.40, 0.14
+PARKED = {"shoulder_pan_joint": 2.2, "shoulder_lift_joint": 0.3, "elbow_joint": 1.0, "wrist_joint": 0.6,
+          "wrist_roll_joint": 0.0}
+
+
+@dataclass
+class Stop:
+    """One stop: where everything stands still while a collection is taken.
+
+    Attributes
+    ----------
+    joints : dict[str, float]
+        Arm joint positions, radians.
+    T_world_pattern : ndarray, shape (4, 4)
+        True pose of the pattern frame (origin at corner 0).
+    kind : str
+        One of :data:`KINDS`.
+    """
+
+    joints: dict
+    T_world_pattern: np.ndarray
+    kind: str = "all"
+    extra: dict = field(default_factory=dict)
+
+
+def board_pose(centre, facing, rng, pattern, bottom):
+    """``T_world_pattern`` of a board whose centre is at ``centre`` (x, y), printed face towards
+    ``facing`` (3,), perturbed by ``rng``, and whose lowest point is ``bottom`` metres high."""
+    c = np.array([centre[0], centre[1], 0.5])
+    f = facing - c
+    f /= np.linalg.norm(f)
+    tilt = rng.normal(0.0, 0.25, size=2)
+    z = -f  # printed face looks along -z
+    x = np.cross(np.array([0.0, 0.0, -1.0]), z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    R = np.column_stack([x, y, z])
+    R = R @ matrix_from_rotvec([tilt[0], tilt[1], rng.uniform(-0.35, 0.35)])
+    x0, x1, y0, y1 = pattern.extent
+    mid = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
+    low = (pattern.outline - mid) @ R.T
+    c[2] = bottom - low[:, 2].min()
+    return transform(R, c - R @ mid)
+
+
+def arm_ik(target, cam_pos):
+    """Joint positions that put the hand camera near ``cam_pos`` (3,) looking at ``target`` (3,).
+
+    Analytic IK in the vertical plane of the pan joint (the camera's 6 cm lateral offset is
+    ignored, so the board is seen a few degrees off-centre). Returns None when out of reach.
+    """
+    pan = np.arctan2(target[1] - _SHOULDER[1], target[0] - _SHOULDER[0])
+    u = np.array([np.cos(pan), np.sin(pan)])
+
+    def plane(p):  # (r, h) in the arm plane, relative to the lift joint
+        return np.array([(p[:2] - _SHOULDER[:2]) @ u, p[2] - _SHOULDER[2]])
+
+    t, c = plane(target), plane(cam_pos)
+    v = (t - c) / np.linalg.norm(t - c)
+    w = c - _WRIST_TO_CAM * v
+    D = np.linalg.norm(w)
+    cos_q2 = (D ** 2 - _L1 ** 2 - _L2 ** 2) / (2 * _L1 * _L2)
+    if abs(cos_q2) > 1.0:
+        return None
+    q2 = np.arccos(cos_q2)  # elbow bent forwards
+    q1 = np.arctan2(w[0], w[1]) - np.arctan2(_L2 * np.sin(q2), _L1 + _L2 * np.cos(q2))
+    q3 = np.arctan2(v[0], v[1]) - q1 - q2
+    q3 = (q3 + np.pi) % (2 * np.pi) - np.pi
+    q = {"shoulder_pan_joint": pan, "shoulder_lift_joint": q1, "elbow_joint": q2, "wrist_joint": q3}
+    for name, val in q.items():
+        lo, hi = ARM_JOINTS[name]
+        if not lo <= val <= hi:
+            return None
+    return {k: float(v) for k, v in q.items()}
+
+
+def _arm_for(T_world_pattern, pattern, rng):
+    x0, x1, y0, y1 = pattern.extent
+    centre = T_world_pattern[:3, :3] @ [(x0 + x1) / 2, (y0 + y1) / 2, 0] + T_world_pattern[:3, 3]
+    normal = -T_world_pattern[:3, 2]  # out of the printed face
+    for _ in range(20):
+        d0 = rng.uniform(0.55, 0.9)
+        # view from the arm's side of the face: the face normal, swung towards the robot
+        to_robot = _SHOULDER - centre
+        to_robot /= np.linalg.norm(to_robot)
+        view = normal + rng.uniform(0.3, 1.0) * to_robot
+        view[2] += rng.uniform(-0.1, 0.5)
+        view /= np.linalg.norm(view)
+        for d in np.arange(d0, 1.45, 0.05):  # back off until the arm reaches
+            q = arm_ik(centre, centre + d * view)
+            if q is not None:
+                q["wrist_roll_joint"] = float(rng.uniform(-0.8, 0.8))
+                return q
+    return dict(PARKED)
+
+
+def scenario(n_stops, seed=0, pattern=None):
+    """The seeded sequence of ``n_stops`` stops.
+
+    Parameters
+    ----------
+    n_stops : int
+    seed : int
+    pattern : atom_rviz_calibration.patterns.Pattern, optional
+        The board (default: the demo's ChArUco board).
+
+    Returns
+    -------
+    list of Stop
+    """
+    if pattern is None:
+        from .config import demo_pattern  # noqa: PLC0415 (avoid an import cycle)
+        pattern = demo_pattern()
+    rng = np.random.default_rng([seed, 41])
+    stops = []
+    for i in range(int(n_stops)):
+        kind = "all" if i < 3 else KINDS[rng.choice(len(KINDS), p=_KIND_P)]
+        if kind == "side":
+            centre = (rng.uniform(0.9, 1.2), rng.uniform(-1.6, -1.4))
+        else:
+            centre = (rng.uniform(1.3, 1.9), rng.uniform(-0.35, 0.35))
+        bottom = rng.uniform(0.75, 0.95) if kind == "high" else rng.uniform(0.12, 0.22)
+        T = board_pose(centre, _VIEWPOINT, rng, pattern, bottom)
+        joints = dict(PARKED) if kind == "no_hand" else _arm_for(T, pattern, rng)
+        stops.append(Stop(joints=joints, T_world_pattern=T, kind=kind))
+    return stops

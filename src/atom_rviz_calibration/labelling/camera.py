@@ -1,0 +1,188 @@
+"""Corner detection in camera images: chessboard and ChArUco, with sub-pixel refinement.
+
+Corner ids follow patterns.py: ``id = iy * nx + ix`` at ``(ix * size, iy * size, 0)`` in the
+pattern frame, x along ``dimension.x``. Rejection rules:
+
+- chessboard: the full ``nx x ny`` grid must be found (``findChessboardCorners``), else
+  ``detected: False``. The 180-degree ambiguity of the grid is resolved with the square colours
+  (the square diagonally outside corner 0 is black, as printed by the demo and by OpenCV's
+  ChArUco boards) and the handedness (a camera sees the printed face with x to the right of y).
+- ChArUco: at least :data:`MIN_CHARUCO_CORNERS` interpolated corners, else ``detected: False``.
+
+Pure Python (OpenCV 4.6's old aruco API); never imports rospy.
+"""
+import cv2
+import numpy as np
+
+MIN_CHARUCO_CORNERS = 6
+_SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
+
+
+def aruco_dictionary(name):
+    """The OpenCV predefined ArUco dictionary called ``name`` (e.g. ``"DICT_4X4_100"``)."""
+    key = str(name or "DICT_4X4_100").upper()
+    if not key.startswith("DICT_"):
+        key = "DICT_" + key
+    if not hasattr(cv2.aruco, key):
+        raise ValueError(f"unknown ArUco dictionary {name!r}: expected one of cv2.aruco.DICT_*")
+    return cv2.aruco.Dictionary_get(getattr(cv2.aruco, key))
+
+
+def charuco_board(pattern):
+    """OpenCV's ChArUco board (old 4.6 API) for ``pattern``: (nx + 1) x (ny + 1) squares.
+
+    OpenCV's corner ``i`` sits at ``((i % nx + 1) * size, (i // nx + 1) * size)`` in its board frame
+    (y pointing down the drawn image), i.e. patterns.py's frame shifted by one square: same ids.
+    """
+    return cv2.aruco.CharucoBoard_create(pattern.nx + 1, pattern.ny + 1, pattern.size,
+                                         float(pattern.inner_size or 0.75 * pattern.size),
+                                         aruco_dictionary(pattern.dictionary))
+
+
+def _grey(image):
+    image = np.asarray(image)
+    if image.ndim == 3 and image.shape[2] == 3:
+        return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    if image.ndim == 3 and image.shape[2] == 4:
+        return cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY)
+    if image.ndim != 2:
+        raise ValueError(f"image: expected (h, w) or (h, w, 3), got shape {image.shape}")
+    return image.astype(np.uint8)
+
+
+def _refine(grey, pts, spacing):
+    """cornerSubPix with a window of about a third of the square's size in pixels."""
+    half = int(np.clip(spacing / 3.0, 2, 10))
+    pts = np.ascontiguousarray(pts, dtype=np.float32).reshape(-1, 1, 2)
+    return cv2.cornerSubPix(grey, pts, (half, half), (-1, -1), _SUBPIX).reshape(-1, 2)
+
+
+def _result(ids, pts):
+    order = np.argsort(ids)
+    return {"detected": True, "idxs": [{"id": int(ids[i]), "x": float(pts[i, 0]), "y": float(pts[i, 1])}
+                                       for i in order]}
+
+
+def _canonical_chessboard(grey, pts, nx, ny):
+    """Reorder a full grid (n, 2) so that row-major ids match patterns.py (see module docstring)."""
+    grid = pts.reshape(ny, nx, 2)
+    ex, ey = grid[0, 1] - grid[0, 0], grid[1, 0] - grid[0, 0]
+    if ex[0] * ey[1] - ex[1] * ey[0] < 0:  # mirrored labelling: flip the rows
+        grid = grid[::-1]
+        ex, ey = grid[0, 1] - grid[0, 0], grid[1, 0] - grid[0, 0]
+
+    def darkness(corner, dx, dy):
+        p = corner - 0.5 * (dx + dy)
+        x, y = int(round(p[0])), int(round(p[1]))
+        if 0 <= x < grey.shape[1] and 0 <= y < grey.shape[0]:
+            return float(grey[y, x])
+        return 128.0
+
+    first = darkness(grid[0, 0], ex, ey)
+    last = darkness(grid[-1, -1], grid[-1, -2] - grid[-1, -1], grid[-2, -1] - grid[-1, -1])
+    if first > last + 20.0:  # the black outer square is at the other end: rotate by 180 degrees
+        grid = grid[::-1, ::-1]
+    return grid.reshape(-1, 2)
+
+
+def detect_corners(image, pattern, K=None, D=None):
+    """Find the pattern's corners in an image.
+
+    Parameters
+    ----------
+    image : ndarray, shape (h, w) or (h, w, 3) bgr, uint8
+    pattern : atom_rviz_calibration.patterns.Pattern
+    K : ndarray, shape (3, 3), optional
+        Camera matrix (ChArUco interpolation uses it when given).
+    D : ndarray, shape (k,), optional
+        Distortion coefficients.
+
+    Returns
+    -------
+    dict
+        ``detected`` (bool) and ``idxs``: ``[{"id": int, "x": float, "y": float}]`` in pixels,
+        sorted by id (empty when not detected).
+    """
+    grey = _grey(image)
+    none = {"detected": False, "idxs": []}
+    nx, ny = pattern.nx, pattern.ny
+    if pattern.type == "chessboard":
+        flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+        found, pts = cv2.findChessboardCorners(grey, (nx, ny), flags=flags)
+        if not found or pts is None or len(pts) != nx * ny:
+            return none
+        pts = pts.reshape(-1, 2)
+        spacing = np.median(np.linalg.norm(np.diff(pts.reshape(ny, nx, 2), axis=1), axis=2))
+        pts = _refine(grey, pts, spacing)
+        pts = _canonical_chessboard(grey, pts, nx, ny)
+        return _result(np.arange(nx * ny), pts)
+    if pattern.type != "charuco":
+        raise ValueError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
+    board = charuco_board(pattern)
+    dictionary = aruco_dictionary(pattern.dictionary)
+    params = cv2.aruco.DetectorParameters_create()
+    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_NONE
+    corners, ids, _rej = cv2.aruco.detectMarkers(grey, dictionary, parameters=params)
+    if ids is None or len(ids) == 0:
+        return none
+    kw = {}
+    if K is not None:
+        kw = {"cameraMatrix": np.asarray(K, dtype=float),
+              "distCoeffs": np.asarray(D if D is not None else np.zeros(5), dtype=float)}
+    n, ch_pts, ch_ids = cv2.aruco.interpolateCornersCharuco(corners, ids, grey, board, minMarkers=1, **kw)
+    if ch_ids is None or n is None or n < MIN_CHARUCO_CORNERS:
+        return none
+    ch_ids = ch_ids.ravel().astype(int)
+    ch_pts = ch_pts.reshape(-1, 2)
+    keep = (ch_ids >= 0) & (ch_ids < nx * ny)
+    ch_ids, ch_pts = ch_ids[keep], ch_pts[keep]
+    if len(ch_ids) < MIN_CHARUCO_CORNERS:
+        return none
+    ch_pts = _refine_charuco(grey, pattern, ch_ids, ch_pts)
+    return _result(ch_ids, ch_pts)
+
+
+def _marker_quads(pattern, grow):
+    """The ChArUco markers' squares in the pattern frame, grown by ``grow`` m: (m, 4, 2)."""
+    s = pattern.size
+    m = (s - float(pattern.inner_size or 0.75 * s)) / 2.0 - grow
+    quads = []
+    for j in range(pattern.ny + 1):
+        for i in range(pattern.nx + 1):
+            if (i + j) % 2 == 1:  # white squares carry the markers (square (0, 0) is black)
+                x0, y0 = (i - 1) * s + m, (j - 1) * s + m
+                x1, y1 = i * s - m, j * s - m
+                quads.append([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+    return np.array(quads)
+
+
+def _refine_charuco(grey, pattern, ids, pts):
+    """cornerSubPix on a copy of the image whose markers are painted white.
+
+    The marker edges sit only ``(size - inner_size) / 2`` from each corner, which biases a
+    sub-pixel window large enough to be precise. The markers' outlines are mapped into the image
+    with the homography of the interpolated corners (a local approximation under distortion,
+    hence a margin of a quarter of the gap) and filled with the board's white level, so the
+    window sees a plain chessboard corner.
+    """
+    obj = pattern.corners[ids, :2]
+    H, _ = cv2.findHomography(obj, pts, 0)
+    if H is None:
+        return pts
+    gap = (pattern.size - float(pattern.inner_size or 0.75 * pattern.size)) / 2.0
+    quads = _marker_quads(pattern, grow=0.25 * gap)
+    img_q = cv2.perspectiveTransform(quads.reshape(-1, 1, 2), H).reshape(-1, 4, 2)
+    outline = cv2.perspectiveTransform(pattern.outline[:, :2].reshape(-1, 1, 2), H).reshape(-1, 2)
+    mask = np.zeros_like(grey)
+    cv2.fillConvexPoly(mask, np.round(outline * 16).astype(np.int32), 255, cv2.LINE_8, 4)
+    white = float(np.percentile(grey[mask > 0], 95)) if np.any(mask) else 255.0
+    clean = grey.copy()
+    cv2.fillPoly(clean, list(np.round(img_q * 16).astype(np.int32)), int(round(white)), cv2.LINE_8, 4)
+    spacing_px = np.sqrt(abs(np.linalg.det(H[:2, :2]))) * pattern.size / max(abs(H[2, 2]), 1e-12)
+    # window half-size: up to 0.75 of the gap past the filled markers, never beyond the square
+    half = int(np.clip(0.45 * spacing_px, 2, 12))
+    ref = cv2.cornerSubPix(clean, np.ascontiguousarray(pts, np.float32).reshape(-1, 1, 2), (half, half),
+                           (-1, -1), _SUBPIX).reshape(-1, 2)
+    moved = np.linalg.norm(ref - pts, axis=1) > 0.3 * spacing_px  # a refinement that ran away
+    ref[moved] = pts[moved]
+    return ref
