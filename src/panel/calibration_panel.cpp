@@ -3,30 +3,83 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
 
+#include "atom_rviz_calibration/calibration_tab.h"
+#include "atom_rviz_calibration/collect_data_tab.h"
+#include "atom_rviz_calibration/configuration_tab.h"
+#include "atom_rviz_calibration/initial_estimate_tab.h"
 #include "ui_calibration_panel.h"
 
 namespace atom_rviz_calibration
 {
-CalibrationPanel::CalibrationPanel(QWidget* parent) : rviz::Panel(parent), ui_(std::make_unique<Ui::CalibrationPanel>())
+CalibrationPanel::CalibrationPanel(QWidget* parent)
+  : rviz::Panel(parent)
+  , ui_(std::make_unique<Ui::CalibrationPanel>())
+  , configuration_(new ConfigurationTab)
+  , initial_estimate_(new InitialEstimateTab)
+  , collect_data_(new CollectDataTab)
+  , calibration_(new CalibrationTab)
 {
+  qRegisterMetaType<ConfigSummary>();
+  qRegisterMetaType<DatasetSummary>();
   ui_->setupUi(this);
+  ui_->configurationPageLayout->addWidget(configuration_);
+  ui_->initialEstimatePageLayout->addWidget(initial_estimate_);
+  ui_->collectDataPageLayout->addWidget(collect_data_);
+  ui_->calibrationPageLayout->addWidget(calibration_);
+
+  connect(configuration_, &ConfigurationTab::configLoaded, initial_estimate_, &InitialEstimateTab::setConfig);
+  connect(configuration_, &ConfigurationTab::configLoaded, collect_data_, &CollectDataTab::setConfig);
+  connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::setConfig);
+  connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
+
+  connect(configuration_, &ConfigurationTab::settingsChanged, this, &rviz::Panel::configChanged);
+  connect(initial_estimate_, &InitialEstimateTab::settingsChanged, this, &rviz::Panel::configChanged);
+  connect(collect_data_, &CollectDataTab::settingsChanged, this, &rviz::Panel::configChanged);
+  connect(calibration_, &CalibrationTab::settingsChanged, this, &rviz::Panel::configChanged);
+  connect(ui_->tabs, &QTabWidget::currentChanged, this, &rviz::Panel::configChanged);
 }
 
 CalibrationPanel::~CalibrationPanel() = default;
 
 void CalibrationPanel::onInitialize()
 {
+  initial_estimate_->initializeRos();
+  collect_data_->initializeRos();
+  calibration_->initializeRos();
   ROS_INFO("ATOM Calibration panel loaded");
+}
+
+void CalibrationPanel::setCurrentTab(int index)
+{
+  ui_->tabs->setCurrentIndex(index);
+}
+
+int CalibrationPanel::currentTab() const
+{
+  return ui_->tabs->currentIndex();
 }
 
 void CalibrationPanel::load(const rviz::Config& config)
 {
   rviz::Panel::load(config);
+  int tab = 0;
+  if (config.mapGetInt("Current Tab", &tab))
+    ui_->tabs->setCurrentIndex(tab);
+  // Tabs first, Configuration last: loading the config file (async) then feeds the others.
+  initial_estimate_->load(config.mapGetChild("Initial Estimate"));
+  collect_data_->load(config.mapGetChild("Collect Data"));
+  calibration_->load(config.mapGetChild("Calibration"));
+  configuration_->load(config.mapGetChild("Configuration"));
 }
 
 void CalibrationPanel::save(rviz::Config config) const
 {
   rviz::Panel::save(config);
+  config.mapSetValue("Current Tab", ui_->tabs->currentIndex());
+  configuration_->save(config.mapMakeChild("Configuration"));
+  initial_estimate_->save(config.mapMakeChild("Initial Estimate"));
+  collect_data_->save(config.mapMakeChild("Collect Data"));
+  calibration_->save(config.mapMakeChild("Calibration"));
 }
 
 }  // namespace atom_rviz_calibration

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <QMap>
+#include <QStringList>
+#include <QVector>
+#include <QWidget>
+
+namespace QtCharts
+{
+class QChart;
+class QChartView;
+class QLineSeries;
+class QLogValueAxis;
+class QValueAxis;
+}  // namespace QtCharts
+
+namespace atom_rviz_calibration
+{
+/**
+ * @brief Live plots of one calibrate run: total error, and per-sensor RMS residual, against the
+ * solver iteration (log-scale y; pixels on the left axis, metres on the right).
+ */
+class ProgressCharts : public QWidget
+{
+  Q_OBJECT
+public:
+  explicit ProgressCharts(QWidget* parent = nullptr);
+  ~ProgressCharts() override;
+
+  /** @brief Forget every point (a new run starts). */
+  void reset();
+
+  /**
+   * @brief Add one iteration.
+   * @param total_error sum of squared weighted residuals (dimensionless)
+   * @param rms per-sensor RMS in that sensor's @p units ("px" or "m"), same order as @p names
+   */
+  void addIteration(int iteration, double total_error, const QStringList& names, const QVector<double>& rms,
+                    const QStringList& units);
+
+  /** @brief Number of points in the total-error series (tests). */
+  int pointCount() const;
+  /** @brief Number of per-sensor series (tests). */
+  int sensorSeriesCount() const { return sensor_series_.size(); }
+
+private:
+  struct Range
+  {
+    double lo = 0, hi = 0;
+    bool any = false;
+    void add(double v);
+  };
+  static void fitLogAxis(QtCharts::QLogValueAxis* axis, const Range& r);
+
+  QtCharts::QChartView* total_view_;
+  QtCharts::QChartView* sensor_view_;
+  QtCharts::QLineSeries* total_series_;
+  QtCharts::QValueAxis* total_x_;
+  QtCharts::QLogValueAxis* total_y_;
+  QtCharts::QValueAxis* sensor_x_;
+  QtCharts::QLogValueAxis* px_axis_;
+  QtCharts::QLogValueAxis* m_axis_;
+  QMap<QString, QtCharts::QLineSeries*> sensor_series_;
+  Range total_range_, px_range_, m_range_;
+  int max_iteration_ = 0;
+};
+
+}  // namespace atom_rviz_calibration

@@ -1,0 +1,116 @@
+#include "atom_rviz_calibration/config_tool_client.h"
+
+#include <QJsonDocument>
+#include <QTimer>
+
+namespace atom_rviz_calibration
+{
+namespace
+{
+QJsonObject failure(const QString& error)
+{
+  return QJsonObject{ { "ok", false }, { "error", error } };
+}
+
+QString tail(const QByteArray& bytes, int max_chars = 400)
+{
+  QString s = QString::fromUtf8(bytes).trimmed();
+  return s.size() > max_chars ? QStringLiteral("…") + s.right(max_chars) : s;
+}
+}  // namespace
+
+ConfigToolClient::ConfigToolClient(QObject* parent) : QObject(parent)
+{
+  const QByteArray override_path = qgetenv("ATOM_CONFIG_TOOL");
+  if (!override_path.isEmpty())
+    setCommand(QString::fromLocal8Bit(override_path), {});
+  else
+    setCommand(QStringLiteral("rosrun"), { QStringLiteral("atom_rviz_calibration"), QStringLiteral("config_tool") });
+}
+
+ConfigToolClient::~ConfigToolClient()
+{
+  if (process_)
+  {
+    process_->disconnect(this);
+    process_->kill();
+    process_->waitForFinished(200);
+  }
+}
+
+void ConfigToolClient::setCommand(const QString& program, const QStringList& prefix_args)
+{
+  program_ = program;
+  prefix_args_ = prefix_args;
+}
+
+QString ConfigToolClient::commandDescription() const
+{
+  return (QStringList{ program_ } + prefix_args_).join(QLatin1Char(' '));
+}
+
+bool ConfigToolClient::start(const QStringList& args, const QByteArray& stdin_data, Done done, int timeout_ms)
+{
+  if (process_)
+    return false;
+  done_ = std::move(done);
+  process_ = new QProcess(this);
+  QProcess* p = process_;
+
+  connect(p, &QProcess::errorOccurred, this, [this, p](QProcess::ProcessError e) {
+    if (p != process_)
+      return;
+    if (e == QProcess::FailedToStart)
+      finish(failure(QStringLiteral("could not start %1: %2").arg(commandDescription(), p->errorString())));
+  });
+  connect(p, QOverload<int, QProcess::ExitStatus>::of(&QProcess::finished), this,
+          [this, p](int exit_code, QProcess::ExitStatus status) {
+            if (p != process_)
+              return;
+            const QByteArray out = p->readAllStandardOutput();
+            const QByteArray err = p->readAllStandardError();
+            QJsonParseError perr;
+            const QJsonDocument doc = QJsonDocument::fromJson(out.trimmed(), &perr);
+            if (perr.error == QJsonParseError::NoError && doc.isObject())
+              finish(doc.object());
+            else if (status == QProcess::CrashExit)
+              finish(failure(QStringLiteral("%1 crashed: %2").arg(commandDescription(), tail(err))));
+            else
+              finish(failure(QStringLiteral("%1 exited with code %2 without a JSON answer: %3")
+                                 .arg(commandDescription())
+                                 .arg(exit_code)
+                                 .arg(tail(err.isEmpty() ? out : err))));
+          });
+  QTimer::singleShot(timeout_ms, p, [this, p, timeout_ms]() {
+    if (p != process_)
+      return;
+    p->kill();
+    finish(failure(QStringLiteral("%1 did not finish within %2 s").arg(commandDescription()).arg(timeout_ms / 1000)));
+  });
+
+  p->start(program_, prefix_args_ + args);
+  if (process_ == p && p->state() != QProcess::NotRunning)
+  {
+    if (!stdin_data.isEmpty())
+      p->write(stdin_data);
+    p->closeWriteChannel();
+  }
+  return true;
+}
+
+void ConfigToolClient::finish(const QJsonObject& reply)
+{
+  QProcess* p = process_;
+  process_ = nullptr;
+  if (p)
+  {
+    p->disconnect(this);
+    p->deleteLater();
+  }
+  Done done = std::move(done_);
+  done_ = nullptr;
+  if (done)
+    done(reply);
+}
+
+}  // namespace atom_rviz_calibration
