@@ -73,6 +73,8 @@ class Sensor:
     Q: np.ndarray           # (C, 4, 4) calibration_child -> data frame
     ci: np.ndarray          # (n,) collection index of every measurement
     anchored: bool = False
+    cal_parent: str = ""
+    cal_child: str = ""
     model: str = ""         # camera only
     intrinsics: np.ndarray = None
     X: np.ndarray = None    # (n, 3) pattern-frame corners (rgb)
@@ -291,7 +293,7 @@ def _build_sensor(dataset, name, ckeys, use, pattern, pname, anchored, options, 
     if not sigma > 0:
         raise CalibrationError(f"noise sigma of sensor '{name}' must be > 0, got {sigma}")
     s = Sensor(name, modality, sigma, atomic, A0, np.array(P), np.array(Q), np.concatenate(ci),
-               anchored=(name == anchored))
+               anchored=(name == anchored), cal_parent=sd["calibration_parent"], cal_child=sd["calibration_child"])
     if modality == "rgb":
         if not sd.get("camera_info"):
             raise DatasetError(f"sensors.{name}.camera_info: missing (needed to project corners)")

@@ -1,0 +1,145 @@
+"""Export a calibration: the URDF/xacro with only the calibrated joints' origins changed, the
+dataset with the optimised transforms, and ground truth loading for error reports."""
+import copy
+import json
+import os
+
+import numpy as np
+
+from .. import urdf
+from ..transforms import matrix_from_trans_quat, trans_quat_from_matrix
+from . import camera as cam
+from .errors import CalibrationError, DatasetError
+
+
+def description_path(dataset, base_dir=None):
+    """Absolute path of ``calibration_config.description_file``, or None if unset/unresolvable."""
+    text = (dataset.get("calibration_config") or {}).get("description_file")
+    if not text:
+        return None
+    try:
+        from ..config_paths import resolve_path  # noqa: PLC0415 (data layer)
+        path = resolve_path(text, base_dir=base_dir, key="calibration_config.description_file")
+    except Exception:  # noqa: BLE001 - unresolvable package:// or $VAR: treated as "no description"
+        path = os.path.expanduser(os.path.expandvars(text.replace("file://", "", 1)))
+    return path if os.path.isfile(path) else None
+
+
+def calibrated_origins(robot, sensors, state):
+    """{joint name: new origin (4, 4)} for every calibrated sensor's atomic joint."""
+    out = {}
+    for s in sensors:
+        j = robot.joint_between(s.cal_parent, s.cal_child)
+        if j.type != "fixed":
+            raise CalibrationError(f"joint '{j.name}' ({s.cal_parent} -> {s.cal_child}) of sensor '{s.name}' is "
+                                   f"{j.type}; only fixed atomic joints can be written")
+        out[j.name] = state.A[s.name]
+    return out
+
+
+def write_urdf(dataset, problem, state, out_path, base_dir=None):
+    """Write the calibrated description to ``out_path``.
+
+    The dataset's description file text is edited in place (``urdf.update_joint_origins_text``)
+    when every calibrated joint is written literally in it; otherwise the expanded URDF is
+    written with those origins changed.
+
+    Returns
+    -------
+    str : "edited" or "expanded", how it was produced.
+
+    Raises
+    ------
+    CalibrationError
+        If the dataset names no readable description file.
+    """
+    path = description_path(dataset, base_dir)
+    if path is None:
+        raise CalibrationError("-ox: calibration_config.description_file "
+                               f"({(dataset.get('calibration_config') or {}).get('description_file')!r}) "
+                               "does not resolve to a readable file")
+    robot = urdf.Robot.from_file(path)
+    sensors = [s for s in problem.sensors if not s.anchored]
+    origins = calibrated_origins(robot, sensors, state)
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    try:
+        new, how = urdf.update_joint_origins_text(text, origins, source=path), "edited"
+    except urdf.UrdfError:
+        expanded = urdf.expand_xacro(path) if path.endswith(".xacro") else text
+        new, how = urdf.update_joint_origins_text(expanded, origins, source=path), "expanded"
+    urdf.write_text_atomic(out_path, new)
+    return how
+
+
+def optimised_dataset(dataset, problem, state):
+    """Deep copy of ``dataset`` with the optimised atomic transforms (every collection), pattern
+    poses (selected collections, key ``<parent_link>-<link>``) and, if optimised, intrinsics."""
+    out = copy.deepcopy(dataset)
+    for s in problem.sensors:
+        t, q = trans_quat_from_matrix(state.A[s.name])
+        for col in out["collections"].values():
+            tf = col.setdefault("transforms", {}).setdefault(s.atomic_key, {"parent": s.cal_parent, "child": s.cal_child})
+            tf["trans"], tf["quat"] = t.tolist(), q.tolist()
+        if s.name in problem.layout.intr:
+            out["sensors"][s.name]["camera_info"] = cam.apply_to_camera_info(
+                out["sensors"][s.name]["camera_info"], s.model, state.K[s.name])
+    pcfg = out["calibration_config"]["calibration_patterns"][problem.pattern_name]
+    parent, link = pcfg.get("parent_link") or problem.world_link, pcfg.get("link") or problem.pattern_name
+    for i, c in enumerate(problem.collections):
+        B = state.B[0 if problem.pattern_fixed else i]
+        t, q = trans_quat_from_matrix(B)
+        out["collections"][c]["transforms"][f"{parent}-{link}"] = {"trans": t.tolist(), "quat": q.tolist(),
+                                                                    "parent": parent, "child": link}
+    return out
+
+
+def write_dataset(d, path):
+    """Write a dataset dict atomically (the data layer's save_dataset when available)."""
+    try:
+        from ..dataset import save_dataset  # noqa: PLC0415
+    except ImportError:
+        save_dataset = None
+    if save_dataset is not None:
+        return save_dataset(d, path)
+    from ..fileio import atomic_write_bytes  # noqa: PLC0415
+    atomic_write_bytes(path, json.dumps(d, indent=1).encode())
+    return path
+
+
+def load_truth(path, dataset):
+    """True atomic transforms {sensor: (4, 4)} from a true URDF/xacro or a ground_truth.json.
+
+    ground_truth.json may hold ``{"sensors": {name: {"trans", "quat"} | {"matrix"}}}`` (or the
+    sensors mapping at top level).
+    """
+    if not os.path.isfile(path):
+        raise DatasetError(f"ground truth '{path}' does not exist")
+    sensors = dataset.get("sensors") or {}
+    if path.endswith(".json"):
+        with open(path, encoding="utf-8") as f:
+            try:
+                gt = json.load(f)
+            except json.JSONDecodeError as exc:
+                raise DatasetError(f"ground truth '{path}': not valid JSON ({exc})") from exc
+        table = gt.get("sensors", gt.get("atomic_transforms", gt))
+        out = {}
+        for name, v in table.items():
+            if name not in sensors or not isinstance(v, dict):
+                continue
+            v = v.get("transform", v)
+            if "matrix" in v:
+                out[name] = np.asarray(v["matrix"], dtype=float).reshape(4, 4)
+            elif "trans" in v and "quat" in v:
+                out[name] = matrix_from_trans_quat(v["trans"], v["quat"])
+        if not out:
+            raise DatasetError(f"ground truth '{path}': no sensor of the dataset found in it")
+        return out
+    robot = urdf.Robot.from_file(path)
+    out = {}
+    for name, sd in sensors.items():
+        try:
+            out[name] = robot.joint_between(sd["calibration_parent"], sd["calibration_child"]).origin
+        except (urdf.UrdfError, KeyError):
+            continue
+    return out

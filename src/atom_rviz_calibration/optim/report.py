@@ -1,0 +1,117 @@
+"""Results of a calibration: the machine-readable results dict (the panel reads it) and tables.
+
+Schema (keys the panel relies on)::
+
+    {"status", "message", "iterations", "elapsed",
+     "sensors": {name: {"modality", "units", "rms", "n_residuals", "sigma_translation_mm",
+                        "sigma_rotation_deg", "error_translation_mm", "error_rotation_deg",
+                        "transform": {"parent", "child", "trans", "quat"}}},
+     "collections": {"000": {sensor: rms}}, "outliers": [...], "outputs": {"urdf", "json"}}
+"""
+import numpy as np
+
+from ..transforms import trans_quat_from_matrix, transform_error
+
+OUTLIER_NRMS = 3.0
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(x * x))) if len(x) else None
+
+
+def per_collection(problem, blocks):
+    """{collection: {sensor: RMS in the sensor's units}} and the outlier list (normalised RMS > 3)."""
+    table, outliers = {c: {} for c in problem.collections}, []
+    for b in blocks:
+        s = b.sensor
+        if not len(b.ci):
+            continue
+        cuts = np.flatnonzero(np.diff(b.ci)) + 1
+        for seg in np.split(np.arange(len(b.ci)), cuts):
+            c = problem.collections[int(b.ci[seg[0]])]
+            nrms = _rms(b.r[seg])
+            table[c][s.name] = nrms * s.sigma
+            n_big = int(np.sum(np.abs(b.r[seg]) > OUTLIER_NRMS))
+            if nrms > OUTLIER_NRMS:
+                outliers.append({"collection": c, "sensor": s.name, "rms": nrms * s.sigma, "units": s.units,
+                                 "normalised_rms": nrms, "n_residuals": int(len(seg)), "n_above_3sigma": n_big})
+    outliers.sort(key=lambda o: -o["normalised_rms"])
+    return table, outliers
+
+
+def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extra=None):
+    """The results JSON as a dict.
+
+    Parameters
+    ----------
+    result : SolveResult or None (None when the solve never started)
+    blocks : residual blocks at the final state
+    sigmas : {sensor: (sigma_t m, sigma_r rad, per-axis)} from covariance.transform_sigmas
+    truth : {sensor: T_true (4, 4)} or None
+    """
+    sensors = {}
+    for b in blocks:
+        s = b.sensor
+        A = result.state.A[s.name]
+        t, q = trans_quat_from_matrix(A)
+        sig = sigmas.get(s.name)
+        err = transform_error(A, truth[s.name]) if truth and s.name in truth else None
+        sensors[s.name] = {
+            "modality": s.modality, "units": s.units, "rms": _rms(b.r) * s.sigma if len(b.r) else None,
+            "n_residuals": int(len(b.r)), "anchored": bool(s.anchored), "noise_sigma": s.sigma,
+            "sigma_translation_mm": (0.0 if s.anchored else None) if sig is None else sig[0] * 1e3,
+            "sigma_rotation_deg": (0.0 if s.anchored else None) if sig is None else float(np.rad2deg(sig[1])),
+            "sigma_axes": None if sig is None else {"rotation_deg": np.rad2deg(sig[2][:3]).tolist(),
+                                                     "translation_mm": (sig[2][3:] * 1e3).tolist()},
+            "error_translation_mm": None if err is None else err[0] * 1e3,
+            "error_rotation_deg": None if err is None else float(np.rad2deg(err[1])),
+            "transform": {"parent": s.cal_parent, "child": s.cal_child, "trans": t.tolist(), "quat": q.tolist()},
+        }
+        if s.is_camera:
+            sensors[s.name]["intrinsics"] = np.asarray(result.state.K.get(s.name, s.intrinsics)).tolist()
+    table, outliers = per_collection(problem, blocks)
+    out = {"status": result.status, "message": result.message, "iterations": result.iterations,
+           "elapsed": result.elapsed, "sensors": sensors, "collections": table, "outliers": outliers,
+           "outputs": {"urdf": None, "json": None}, "dropped_collections": dict(problem.dropped),
+           "anchored_sensor": problem.anchored_sensor, "loss": problem.options.loss}
+    out["outputs"].update(outputs or {})
+    out.update(extra or {})
+    return out
+
+
+def failure_dict(message, status="failed"):
+    """A results dict for a run that failed before producing an estimate."""
+    return {"status": status, "message": message, "iterations": 0, "elapsed": 0.0, "sensors": {},
+            "collections": {}, "outliers": [], "outputs": {"urdf": None, "json": None}}
+
+
+def _fmt(v, scale=1.0, nd=3):
+    return "-" if v is None else f"{v * scale:.{nd}f}"
+
+
+def sensor_table(res):
+    """Per-sensor table: RMS (px or mm), residual count, sigma and error vs ground truth."""
+    rows = [("sensor", "modality", "RMS", "unit", "n", "sigma_t mm", "sigma_r deg", "err_t mm", "err_r deg")]
+    for name, s in res["sensors"].items():
+        mm = s["units"] == "m"
+        rows.append((name + (" (anchored)" if s.get("anchored") else ""), s["modality"],
+                     _fmt(s["rms"], 1e3 if mm else 1.0), "mm" if mm else "px", str(s["n_residuals"]),
+                     _fmt(s["sigma_translation_mm"]), _fmt(s["sigma_rotation_deg"], nd=4),
+                     _fmt(s["error_translation_mm"]), _fmt(s["error_rotation_deg"], nd=4)))
+    return _table(rows)
+
+
+def collection_table(res):
+    """Per-collection RMS per sensor (px / mm)."""
+    names = list(res["sensors"])
+    rows = [("collection",) + tuple(f"{n} [{'mm' if res['sensors'][n]['units'] == 'm' else 'px'}]" for n in names)]
+    for c, d in res["collections"].items():
+        rows.append((c,) + tuple(_fmt(d.get(n), 1e3 if res["sensors"][n]["units"] == "m" else 1.0) for n in names))
+    return _table(rows)
+
+
+def _table(rows):
+    w = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
+    lines.insert(1, "  ".join("-" * x for x in w))
+    return "\n".join(lines)

@@ -1,0 +1,140 @@
+"""Optimiser tests on seeded synthetic ground truth (optim.synthetic): recovery, analytic Jacobians
+vs finite differences, gauge / unobservability detection, robust loss. No timing assertions."""
+import copy
+
+import numpy as np
+import pytest
+
+from atom_rviz_calibration.optim import Options, UnobservableError, build_problem, initial_state, solve
+from atom_rviz_calibration.optim.covariance import covariance, transform_sigmas
+from atom_rviz_calibration.optim.residuals import apply_step, evaluate
+from atom_rviz_calibration.optim.synthetic import make_synthetic
+from atom_rviz_calibration.transforms import transform_error
+
+
+def _problem(n=12, seed=0, options=None, **kw):
+    ds, clouds, truth = make_synthetic(n, seed=seed, **kw)
+    pb = build_problem(ds, lambda c, s: clouds[(c, s)], options or Options())
+    return ds, clouds, truth, pb
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_recovers_known_transforms_from_noisy_start(seed):
+    opts = Options(noisy_initial_guess=(0.1, np.deg2rad(10)), seed=seed)
+    _, _, truth, pb = _problem(20, seed, opts)
+    res = solve(pb, initial_state(pb))
+    assert res.status == "converged"
+    blocks = evaluate(pb, res.state, jac=True)
+    sig = transform_sigmas(pb, covariance(pb, blocks)[0])
+    for s in pb.sensors:
+        et, er = transform_error(res.state.A[s.name], truth["sensors"][s.name])
+        tol_t, tol_r = (0.002, np.deg2rad(0.1)) if s.is_camera else (0.02, np.deg2rad(0.5))  # lidar2d is weak here
+        assert et < tol_t and er < tol_r, (s.name, et, np.rad2deg(er))
+        if not s.anchored:  # the error is explained by the predicted sigma (generous: 4 sigma)
+            assert et < 4 * sig[s.name][0] and er < 4 * sig[s.name][1], (s.name, et, sig[s.name])
+    # final RMS close to the injected noise: 0.5 px per axis, LiDAR point-to-plane below 1 cm
+    for b in blocks:
+        rms = np.sqrt(np.mean(b.r ** 2)) * b.sensor.sigma
+        if b.sensor.is_camera:
+            assert 0.4 < rms < 0.6
+        else:
+            assert rms < 0.012
+
+
+def _fd_check(pb, state, eps=1e-6):
+    blocks = evaluate(pb, state, jac=True)
+    G, C = pb.layout.n_global, pb.layout.n_local
+    for k, b in enumerate(blocks):
+        Jg_full = np.zeros((len(b.r), G))
+        Jg_full[:, b.gcols] = b.Jg
+        for i in range(G):
+            d = np.zeros(G)
+            d[i] = eps
+            rp = evaluate(pb, apply_step(pb, state, d, None), jac=False)[k].r
+            rm = evaluate(pb, apply_step(pb, state, -d, None), jac=False)[k].r
+            fd = (rp - rm) / (2 * eps)
+            scale = max(np.abs(fd).max(), np.abs(Jg_full[:, i]).max(), 1e-3)
+            assert np.allclose(fd, Jg_full[:, i], atol=1e-5 * scale + 1e-6), (b.sensor.name, pb.layout.names[i])
+        if b.Jl is None:
+            continue
+        for j in range(6):
+            dl = np.zeros((C, 6))
+            dl[:, j] = eps
+            rp = evaluate(pb, apply_step(pb, state, np.zeros(G), dl), jac=False)[k].r
+            rm = evaluate(pb, apply_step(pb, state, np.zeros(G), -dl), jac=False)[k].r
+            fd = (rp - rm) / (2 * eps)
+            scale = max(np.abs(fd).max(), 1e-3)
+            assert np.allclose(fd, b.Jl[:, j], atol=1e-5 * scale + 1e-6), (b.sensor.name, "pattern", j)
+
+
+@pytest.mark.parametrize("oi,fixed", [(False, False), (True, False), (False, True)])
+def test_analytic_jacobian_matches_finite_differences(oi, fixed):
+    """Every residual type (rgb reprojection, lidar3d plane + border, lidar2d) and parameter kind."""
+    opts = Options(optimize_intrinsics=oi, noisy_initial_guess=(0.05, 0.05), seed=3)
+    _, _, _, pb = _problem(3, 5, opts, fixed_pattern=fixed)
+    kinds = {s.modality for s in pb.sensors}
+    assert kinds == {"rgb", "lidar3d", "lidar2d"}
+    assert any(s.is_limit.any() for s in pb.sensors if not s.is_camera)
+    _fd_check(pb, initial_state(pb))
+
+
+@pytest.mark.parametrize("model", ["rational_polynomial", "equidistant"])
+def test_other_camera_models_jacobian(model):
+    ds, clouds, _ = make_synthetic(2, seed=2, sensors=("world_camera", "hand_camera"))
+    for s in ds["sensors"].values():
+        s["camera_info"] = dict(s["camera_info"], distortion_model=model,
+                                D=[0.01, -0.002, 0.0005, 0.0001, 0.0, 0.0, 0.0, 0.0][:8 if model != "equidistant" else 4])
+    pb = build_problem(ds, None, Options(optimize_intrinsics=True))
+    _fd_check(pb, initial_state(pb))
+
+
+def test_fixed_pattern_recovery():
+    opts = Options(noisy_initial_guess=(0.05, np.deg2rad(5)), seed=1)
+    _, _, truth, pb = _problem(10, 4, opts, fixed_pattern=True, sensors=("world_camera", "hand_camera"))
+    assert pb.pattern_fixed and pb.layout.n_local == 0
+    res = solve(pb, initial_state(pb))
+    et, er = transform_error(res.state.A["hand_camera"], truth["sensors"]["hand_camera"])
+    assert et < 0.003 and er < np.deg2rad(0.2)
+    et, er = transform_error(res.state.B[0], truth["pattern"][0])
+    assert et < 0.003
+
+
+def test_unanchored_static_sensors_are_reported_unobservable():
+    """world_camera and lidar3d both on the static tripod, nothing anchored, pattern free per
+    collection: moving both sensors and every board together changes no residual."""
+    ds, clouds, _ = make_synthetic(6, seed=0, sensors=("world_camera", "lidar3d"))
+    ds["calibration_config"]["anchored_sensor"] = None
+    pb = build_problem(ds, lambda c, s: clouds[(c, s)], Options())
+    with pytest.raises(UnobservableError, match="world_camera|lidar3d") as info:
+        solve(pb, initial_state(pb))
+    assert info.value.directions
+    assert "anchored_sensor" in str(info.value)
+
+
+def test_lidar2d_seeing_one_board_is_unobservable_and_named():
+    """One collection: a single 2D scan line on a single board leaves the 2D LiDAR's pose free
+    (e.g. sliding along the line); the error names that sensor."""
+    ds, _, _ = make_synthetic(1, seed=0, sensors=("world_camera", "lidar2d"))
+    pb = build_problem(ds, None, Options())
+    with pytest.raises(UnobservableError, match="lidar2d") as info:
+        solve(pb, initial_state(pb))
+    assert all(block == "lidar2d" for block, _ in info.value.directions)
+
+
+def test_robust_loss_downweights_an_outlier_collection():
+    ds, clouds, truth = make_synthetic(16, seed=7, sensors=("world_camera", "hand_camera"))
+    bad = copy.deepcopy(ds)
+    lab = bad["collections"]["003"]["labels"]["pattern_1"]["hand_camera"]
+    for p in lab["idxs"]:
+        p["x"] += 25.0  # a mislabelled collection: every corner 25 px off
+    errs = {}
+    for loss in ("linear", "huber"):
+        pb = build_problem(bad, None, Options(loss=loss, f_scale=2.0))
+        res = solve(pb, initial_state(pb))
+        errs[loss] = transform_error(res.state.A["hand_camera"], truth["sensors"]["hand_camera"])
+        if loss == "huber":
+            from atom_rviz_calibration.optim.report import per_collection
+            _, outliers = per_collection(pb, evaluate(pb, res.state))
+            assert outliers and {o["collection"] for o in outliers} == {"003"}
+    assert errs["huber"][0] < 0.5 * errs["linear"][0]
+    assert errs["huber"][0] < 0.003
