@@ -13,7 +13,6 @@ import signal
 import sys
 import time
 
-import numpy as np
 
 from .optim import Options, build_problem, initial_state, solve
 from .optim import report

@@ -178,3 +178,31 @@ def cv2_project(points, K, D):
     import cv2
     uv, _ = cv2.projectPoints(np.ascontiguousarray(points).reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K, D)
     return uv.reshape(-1, 2)
+
+
+def urdf_text(atomic=None, sensors=tuple(NOMINAL)):
+    """A URDF of the synthetic robot with the given atomic transforms (default: the nominal ones).
+
+    ``ee_link`` hangs off ``base_link`` by a floating joint (the arm is not modelled).
+    """
+    from ..transforms import xyz_rpy_from_matrix
+    atomic = atomic or {}
+
+    def joint(name, parent, child, T, jtype="fixed"):
+        xyz, rpy = xyz_rpy_from_matrix(T)
+        return (f'  <joint name="{name}" type="{jtype}">\n    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
+                f'    <origin xyz="{" ".join(f"{v:.9g}" for v in xyz)}" rpy="{" ".join(f"{v:.9g}" for v in rpy)}"/>\n'
+                '  </joint>\n')
+    links = {"world", "base_link", "tripod_top", "ee_link"}
+    body = joint("world_to_base", "world", "base_link", np.eye(4))
+    body += joint("base_to_tripod", "base_link", "tripod_top", transform(t=[0.0, 0.0, 1.2]))
+    body += joint("base_to_ee", "base_link", "ee_link", np.eye(4), "floating")
+    for s in sensors:
+        parent, child, nom = NOMINAL[s]
+        body += joint(f"{child}_joint", parent, child, atomic.get(s, nom))
+        links.add(child)
+        if MODALITY[s] == "rgb":
+            body += joint(f"{s}_optical_joint", child, f"{s}_optical", transform(OPTICAL))
+            links.add(f"{s}_optical")
+    head = "".join(f'  <link name="{n}"/>\n' for n in sorted(links))
+    return f'<?xml version="1.0"?>\n<!-- synthetic test robot -->\n<robot name="synthetic">\n{head}{body}</robot>\n'
