@@ -1,0 +1,78 @@
+"""``rosrun atom_rviz_calibration evaluate -json CALIBRATED_DATASET [-gt TRUTH] [-tc SEL]``.
+
+Prints per-sensor error against ground truth (when given: a true URDF/xacro or the demo's
+ground_truth.json), camera-to-camera and LiDAR-to-camera reprojection RMS (px) on the test
+collections (``-tc``, through the safe selection parser; default all) and on the rest.
+Exit codes: 0 ok, 2 bad input.
+"""
+import argparse
+import json
+import os
+import sys
+
+from . import evaluation
+from .optim.errors import AtomError, DatasetError
+from .optim.export import load_truth
+from .optim.report import _table
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="evaluate", description="Evaluate a calibrated ATOM dataset.")
+    p.add_argument("-json", "--json_file", required=True, help="Calibrated dataset (calibrate -oj output).")
+    p.add_argument("-gt", "--ground_truth", default=None, help="True URDF/xacro or ground_truth.json.")
+    p.add_argument("-tc", "--test_collections", default=None,
+                   help="Test collections, e.g. '20-29' or 'lambda name: int(name) % 5 == 0' (parsed safely).")
+    p.add_argument("-rf", "--results_file", default=None, help="Also write the metrics as JSON here.")
+    return p
+
+
+def _fmt(v, nd=3):
+    return "-" if v is None else f"{v:.{nd}f}"
+
+
+def format_report(res):
+    lines = []
+    if res.get("truth"):
+        rows = [("sensor", "err_t mm", "err_r deg")]
+        rows += [(s, _fmt(e["translation_mm"]), _fmt(e["rotation_deg"], 4)) for s, e in res["truth"].items()]
+        lines += ["Error vs ground truth", _table(rows), ""]
+    rows = [("kind", "from", "to", "test RMS px", "n", "train RMS px", "n")]
+    rows += [(p["kind"], p["from"], p["to"], _fmt(p["test_rms_px"]), str(p["test_n"]), _fmt(p["train_rms_px"]),
+              str(p["train_n"])) for p in res["pairs"]]
+    lines += [f"Reprojection ({len(res['test'])} test / {len(res['train'])} train collections)", _table(rows)]
+    return "\n".join(lines)
+
+
+def run(args):
+    """(exit code, metrics dict or {"error": message})."""
+    try:
+        if not os.path.isfile(args.json_file):
+            raise DatasetError(f"-json: dataset file '{args.json_file}' does not exist")
+        from . import dataset as dl  # noqa: PLC0415
+        from . import selection  # noqa: PLC0415
+        d = dl.load_dataset(args.json_file)
+        folder = os.path.dirname(os.path.abspath(args.json_file))
+        test = (selection.select_collections(args.test_collections, sorted(d.get("collections") or {}))
+                if args.test_collections else None)
+        truth = load_truth(args.ground_truth, d) if args.ground_truth else None
+        res = evaluation.evaluate(d, lambda c, s: dl.load_sensor_data(folder, d, c, s), truth, test)
+    except AtomError as exc:
+        return 2, {"error": str(exc)}
+    return 0, res
+
+
+def main(argv=None):
+    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    code, res = run(args)
+    if code:
+        print(f"evaluate: {res['error']}", file=sys.stderr)
+        return code
+    print(format_report(res))
+    if args.results_file:
+        from .fileio import atomic_write_bytes  # noqa: PLC0415
+        atomic_write_bytes(os.path.abspath(args.results_file), json.dumps(res, indent=1).encode())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
