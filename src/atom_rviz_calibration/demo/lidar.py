@@ -53,7 +53,8 @@ def cast_rays(origin, dirs, scene, T_world_pattern, pattern, with_board=True):
         Ray origin in ``world``, metres.
     dirs : ndarray, shape (n, 3)
         Unit directions in ``world``.
-    scene : Scene
+    scene : Scene or None
+        None: the board only.
     T_world_pattern : ndarray, shape (4, 4)
     pattern : atom_rviz_calibration.patterns.Pattern
 
@@ -69,31 +70,9 @@ def cast_rays(origin, dirs, scene, T_world_pattern, pattern, with_board=True):
     n = len(d)
     t = np.full(n, np.inf)
     hit = np.full(n, NONE)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / d
-        # room: exit distance of the inside box (floor handled as its own id)
-        lo, hi = scene.room[0::2], scene.room[1::2]
-        exits = np.where(d > 0, (hi - o) * inv, (lo - o) * inv)
-        exits[~np.isfinite(exits)] = np.inf
-        axis = np.argmin(exits, axis=1)
-        t_room = exits[np.arange(n), axis]
-        ok = np.isfinite(t_room) & (t_room > 0)
-        t[ok] = t_room[ok]
-        hit[ok] = np.where((axis[ok] == 2) & (d[ok, 2] < 0), FLOOR, ROOM)
-        # clutter boxes: slab test, (n, m)
-        if len(scene.boxes):
-            blo, bhi = scene.boxes[:, 0::2], scene.boxes[:, 1::2]
-            t1 = (blo[None] - o) * inv[:, None, :]
-            t2 = (bhi[None] - o) * inv[:, None, :]
-            tmin = np.nanmax(np.minimum(t1, t2), axis=2)
-            tmax = np.nanmin(np.maximum(t1, t2), axis=2)
-            valid = (tmax >= tmin) & (tmin > 0)
-            tb = np.where(valid, tmin, np.inf)
-            k = np.argmin(tb, axis=1)
-            tk = tb[np.arange(n), k]
-            closer = tk < t
-            t[closer] = tk[closer]
-            hit[closer] = 3 + k[closer]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if scene is not None:
+            _cast_scene(o, d, scene, t, hit)
         if with_board:
             T_p_w = invert(T_world_pattern)
             op = T_p_w[:3, :3] @ o + T_p_w[:3, 3]
@@ -104,6 +83,37 @@ def cast_rays(origin, dirs, scene, T_world_pattern, pattern, with_board=True):
             t[on] = tp[on]
             hit[on] = BOARD
     return t, hit
+
+
+def _cast_scene(o, d, scene, t, hit):
+    """Room (inside box; its floor tagged FLOOR) and clutter boxes (slab test), in place."""
+    n = len(d)
+    best_axis = np.zeros(n, dtype=int)
+    for axis in range(3):  # room: the nearest wall the ray leaves through
+        lo, hi = scene.room[2 * axis], scene.room[2 * axis + 1]
+        di = d[:, axis]
+        ta = np.where(di > 0, (hi - o[axis]) / di, np.where(di < 0, (lo - o[axis]) / di, np.inf))
+        closer = (ta > 0) & (ta < t)
+        t[closer] = ta[closer]
+        best_axis[closer] = axis
+    ok = np.isfinite(t)
+    hit[ok] = np.where((best_axis[ok] == 2) & (d[ok, 2] < 0), FLOOR, ROOM)
+    for k, box in enumerate(scene.boxes):  # a loop over boxes, vectorised over rays
+        tmin = np.zeros(n)
+        tmax = t.copy()
+        for axis in range(3):
+            lo, hi = box[2 * axis], box[2 * axis + 1]
+            di = d[:, axis]
+            t1, t2 = (lo - o[axis]) / di, (hi - o[axis]) / di
+            parallel = di == 0
+            inside = (o[axis] >= lo) & (o[axis] <= hi)
+            near = np.where(parallel, -np.inf if inside else np.inf, np.minimum(t1, t2))
+            far = np.where(parallel, np.inf if inside else -np.inf, np.maximum(t1, t2))
+            tmin = np.maximum(tmin, near)
+            tmax = np.minimum(tmax, far)
+        closer = (tmin <= tmax) & (tmin > 0) & (tmin < t)
+        t[closer] = tmin[closer]
+        hit[closer] = 3 + k
 
 
 def lidar3d_directions():
@@ -117,6 +127,9 @@ def lidar3d_directions():
     dirs = np.stack([np.cos(E) * np.cos(A), np.cos(E) * np.sin(A), np.sin(E)], axis=-1).reshape(-1, 3)
     rings = np.tile(np.arange(len(el), dtype=np.uint16), len(az))
     return dirs, rings
+
+
+_DIRS3D = lidar3d_directions()
 
 
 def lidar2d_angles():
@@ -146,9 +159,10 @@ def scan3d(T_world_lidar, scene, T_world_pattern, pattern, range_noise=0.01, rng
         ``points`` (n, 3) float32 in the lidar frame, metres; ``intensity`` (n,) float32;
         ``ring`` (n,) uint16; ``on_board`` (n,) bool (the ray caster's truth).
     """
-    dirs, rings = lidar3d_directions()
+    dirs, rings = _DIRS3D
     R = T_world_lidar[:3, :3]
-    t, hit = cast_rays(T_world_lidar[:3, 3], dirs @ R.T, scene, T_world_pattern, pattern, with_board)
+    t, hit = cast_rays(T_world_lidar[:3, 3], dirs @ R.T, None if board_only else scene, T_world_pattern,
+                       pattern, with_board)
     keep = np.isfinite(t) & (t >= LIDAR3D["range_min"]) & (t <= LIDAR3D["range_max"])
     if board_only:
         keep &= hit == BOARD

@@ -1,0 +1,327 @@
+"""Write a demo dataset (ATOM v3, docs/dataset.md) with known ground truth, without ROS.
+
+``make_demo_dataset --collections N --seed S --output DIR`` writes ``DIR/dataset.json`` (side
+files: PNG images, binary PCD clouds; scans inline), ``DIR/nominal.urdf``, ``DIR/true.urdf``,
+``DIR/ground_truth.json`` and ``DIR/config.yml``. Sensor data is simulated from the TRUE
+description; the dataset's transforms are the NOMINAL ones (as a user's TF would publish them)
+and never include the pattern. Labels:
+
+- ``detect`` (default): render images / cast rays and run the labelling functions of
+  ``atom_rviz_calibration.labelling`` (what collect_data does);
+- ``perfect``: no rendering: exact projections of the true corners + Gaussian pixel noise of
+  ``image_noise`` px (ChArUco: corners in view, >= 6; chessboard: all or none), and the board's
+  exact ray hits (with range noise) as the cloud, every point labelled.
+
+Same arguments, same bytes. Pure Python; never imports rospy.
+"""
+import argparse
+import json
+import os
+import struct
+import sys
+import time
+
+import cv2
+import numpy as np
+
+from ..fileio import atomic_write_bytes
+from ..labelling.camera import MIN_CHARUCO_CORNERS, detect_corners
+from ..labelling.lidar2d import label_scan
+from ..labelling.lidar3d import label_cloud
+from ..transforms import trans_quat_from_matrix
+from . import robot
+from .config import CONFIG_FILE, MODALITIES, MSG_TYPES, TOPICS, demo_config
+from .lidar import LIDAR2D
+from .scenario import scenario
+from .sim import SENSORS, DemoSim
+
+DATE = "2026-01-01T00:00:00"  # fixed, so the same seed gives the same bytes
+STOP_PERIOD = 5  # seconds between the stamps of consecutive collections
+
+
+def collection_key(i):
+    """Zero-padded collection name ("000", ...; more digits past 999)."""
+    try:
+        from ..dataset import collection_key as key  # noqa: PLC0415 (data layer, when present)
+        return key(i)
+    except ImportError:
+        return f"{i:03d}"
+
+
+def write_pcd(path, fields):
+    """Write a binary PCD (v0.7) atomically; ``fields``: {name: (n,) array}, float32 or uint16."""
+    names = list(fields)
+    arrays = [np.asarray(fields[k]) for k in names]
+    n = len(arrays[0]) if arrays else 0
+    types = {np.dtype(np.float32): ("F", 4), np.dtype(np.uint16): ("U", 2), np.dtype(np.float64): ("F", 8),
+             np.dtype(np.uint32): ("U", 4), np.dtype(np.int32): ("I", 4), np.dtype(np.uint8): ("U", 1)}
+    spec = [types[a.dtype] for a in arrays]
+    header = ("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+              f"FIELDS {' '.join(names)}\nSIZE {' '.join(str(s) for _, s in spec)}\n"
+              f"TYPE {' '.join(t for t, _ in spec)}\nCOUNT {' '.join('1' for _ in names)}\n"
+              f"WIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n")
+    rec = np.empty(n, dtype=[(k, a.dtype) for k, a in zip(names, arrays)])
+    for k, a in zip(names, arrays):
+        rec[k] = a
+    atomic_write_bytes(path, header.encode("ascii") + rec.tobytes())
+
+
+def read_pcd(path):
+    """Read a binary PCD written by :func:`write_pcd`: {field: (n,) array}."""
+    with open(path, "rb") as f:
+        blob = f.read()
+    end = blob.index(b"DATA binary\n") + len(b"DATA binary\n")
+    head = dict(line.split(" ", 1) for line in blob[:end].decode("ascii").splitlines() if not line.startswith("#"))
+    names, sizes, types = head["FIELDS"].split(), head["SIZE"].split(), head["TYPE"].split()
+    code = {"F": "f", "U": "u", "I": "i"}
+    dt = np.dtype([(k, f"<{code[t]}{s}") for k, s, t in zip(names, sizes, types)])
+    rec = np.frombuffer(blob[end:], dtype=dt, count=int(head["POINTS"]))
+    return {k: rec[k].copy() for k in names}
+
+
+def _write_image(folder, name, img):
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise OSError(f"{folder}/{name}: PNG encoding failed")
+    atomic_write_bytes(os.path.join(folder, name), buf.tobytes())
+
+
+def _header(i, frame):
+    return {"seq": i, "stamp": {"secs": 10 + STOP_PERIOD * i, "nsecs": 0}, "frame_id": frame}
+
+
+def _sensors_entry(sim, cfg):
+    out = {}
+    for s in SENSORS:
+        link, parent, child = robot.SENSOR_FRAMES[s]
+        entry = {"_name": s, "modality": MODALITIES[s], "parent": link, "calibration_parent": parent,
+                 "calibration_child": child, "topic": TOPICS[s], "msg_type": MSG_TYPES[MODALITIES[s]],
+                 "chain": [{"key": f"{j.parent}-{j.child}", "parent": j.parent, "child": j.child}
+                           for j in sim.nominal.chain(cfg["world_link"], link)]}
+        if s in robot.CAMERAS:
+            entry["camera_info"] = robot.camera_info_dict(s)
+        out[s] = entry
+    return out
+
+
+def _ring_limits(rings, azimuth, idxs):
+    limits = []
+    for r in np.unique(rings[idxs]):
+        sel = idxs[rings[idxs] == r]
+        limits += [int(sel[np.argmin(azimuth[sel])]), int(sel[np.argmax(azimuth[sel])])]
+    return sorted(set(limits))
+
+
+def _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, folder, side_files):
+    K, D, w, h = robot.camera_matrix(s)
+    data = {"header": _header(i, robot.SENSOR_FRAMES[s][0]), "height": h, "width": w, "encoding": "bgr8",
+            "is_bigendian": 0, "step": 3 * w}
+    if labels == "detect":
+        img = sim.image(s, stop.joints, stop.T_world_pattern, pixel_noise, rng)
+        label = detect_corners(img, sim.pattern, K, D)
+        if side_files:
+            name = f"{s}_{collection_key(i)}.png"
+            _write_image(folder, name, img)
+            data["data_file"] = name
+        return data, label
+    uv, ok = sim.exact_corners(s, stop.joints, stop.T_world_pattern)
+    uv = uv + rng.normal(0.0, image_noise, size=uv.shape)
+    ids = np.flatnonzero(ok)
+    enough = len(ids) == sim.pattern.n_corners if sim.pattern.type == "chessboard" else len(ids) >= MIN_CHARUCO_CORNERS
+    if not enough:
+        return data, {"detected": False, "idxs": []}
+    return data, {"detected": True, "idxs": [{"id": int(k), "x": float(uv[k, 0]), "y": float(uv[k, 1])} for k in ids]}
+
+
+def _lidar3d(sim, i, stop, labels, range_noise, rng, folder):
+    cloud = sim.cloud(stop.joints, stop.T_world_pattern, range_noise, rng, board_only=labels == "perfect")
+    pts = cloud["points"]
+    data = {"header": _header(i, "lidar3d"), "height": 1, "width": int(len(pts)),
+            "fields": ["x", "y", "z", "intensity", "ring"], "is_dense": True}
+    name = f"lidar3d_{collection_key(i)}.pcd"
+    write_pcd(os.path.join(folder, name), {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2],
+                                           "intensity": cloud["intensity"], "ring": cloud["ring"]})
+    data["data_file"] = name
+    if labels == "detect":
+        seed = sim.board_centre("lidar3d", stop.joints, stop.T_world_pattern) + rng.normal(0, 0.05, 3)
+        lab = label_cloud(pts, cloud["ring"], seed, sim.pattern)
+        label = {k: lab[k] for k in ("detected", "idxs", "idxs_limit_points")}
+    else:
+        idxs = np.arange(len(pts))
+        ok = len(idxs) >= 10
+        az = np.arctan2(pts[:, 1], pts[:, 0])
+        if ok:
+            az = (az - np.arctan2(pts[:, 1].mean(), pts[:, 0].mean()) + np.pi) % (2 * np.pi) - np.pi
+        label = {"detected": bool(ok), "idxs": [int(v) for v in idxs] if ok else [],
+                 "idxs_limit_points": _ring_limits(cloud["ring"], az, idxs) if ok else []}
+    return data, label
+
+
+def _lidar2d(sim, i, stop, labels, range_noise, rng):
+    scan = sim.scan(stop.joints, stop.T_world_pattern, range_noise, rng)
+    ranges = scan["ranges"].astype(float)
+    no_return = LIDAR2D["range_max"] + 1.0  # JSON has no inf: beyond range_max means no return
+    data = {"header": _header(i, "lidar2d_link"), "angle_min": LIDAR2D["angle_min"],
+            "angle_max": LIDAR2D["angle_max"], "angle_increment": LIDAR2D["angle_increment"],
+            "time_increment": 0.0, "scan_time": 0.1, "range_min": LIDAR2D["range_min"],
+            "range_max": LIDAR2D["range_max"],
+            "ranges": [round(float(r), 6) if np.isfinite(r) else no_return for r in ranges], "intensities": []}
+    if labels == "detect":
+        seed = sim.board_centre("lidar2d", stop.joints, stop.T_world_pattern)[:2] + rng.normal(0, 0.05, 2)
+        lab = label_scan(ranges, LIDAR2D["angle_min"], LIDAR2D["angle_increment"], seed, sim.pattern,
+                         range_max=LIDAR2D["range_max"])
+        label = {k: lab[k] for k in ("detected", "idxs", "idxs_limit_points")}
+    else:
+        idxs = np.flatnonzero(scan["on_board"])
+        ok = len(idxs) >= 5
+        label = {"detected": bool(ok), "idxs": [int(v) for v in idxs] if ok else [],
+                 "idxs_limit_points": [int(idxs[0]), int(idxs[-1])] if ok else []}
+    return data, label
+
+
+def _pose_json(T):
+    t, q = trans_quat_from_matrix(T)
+    return {"trans": [float(v) for v in t], "quat": [float(v) for v in q],
+            "matrix": [[float(v) for v in row] for row in T]}
+
+
+def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise):
+    """The ``ground_truth.json`` content: true atomic transforms, offsets, true pattern poses."""
+    sensors = {}
+    offsets = robot.atomic_offsets(seed)
+    for s, joint in robot.ATOMIC_JOINTS.items():
+        j = sim.true.joints[joint]
+        off = offsets[s]
+        sensors[s] = {"joint": joint, "parent": j.parent, "child": j.child, "true": _pose_json(j.origin),
+                      "nominal": _pose_json(sim.nominal.joints[joint].origin), "offset": _pose_json(off),
+                      "offset_translation_m": float(np.linalg.norm(off[:3, 3])),
+                      "offset_rotation_deg": float(np.degrees(np.arccos(np.clip((np.trace(off[:3, :3]) - 1) / 2, -1, 1))))}
+    return {"seed": seed, "labels": labels, "image_noise_px": image_noise, "range_noise_m": range_noise,
+            "pixel_intensity_noise": pixel_noise, "pattern": "pattern_1", "pattern_type": sim.pattern.type,
+            "true_urdf": "true.urdf", "nominal_urdf": "nominal.urdf", "sensors": sensors,
+            "collections": {collection_key(i): {"kind": st.kind, "T_world_pattern": _pose_json(st.T_world_pattern)}
+                            for i, st in enumerate(stops)}}
+
+
+def _save_json(path, obj):
+    atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=False) + "\n").encode("utf-8"))
+
+
+def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5, range_noise=0.01,
+                 pattern_type="charuco", side_files=True, pixel_noise=2.0, progress=None):
+    """Write a demo dataset folder.
+
+    Parameters
+    ----------
+    output : str
+        Folder (created if missing).
+    n_collections : int
+    seed : int
+        Seeds the true description, the scenario, the scene and every noise source.
+    labels : str
+        ``"detect"`` or ``"perfect"`` (see the module docstring).
+    image_noise : float
+        ``perfect`` labels: Gaussian corner noise sigma, pixels.
+    range_noise : float
+        LiDAR range noise sigma, metres.
+    pattern_type : str
+        ``"charuco"`` or ``"chessboard"``.
+    side_files : bool
+        Write camera images (``detect`` only; point clouds are always written because LiDAR
+        labels index into them).
+    pixel_noise : float
+        ``detect`` labels: image intensity noise sigma, grey levels.
+
+    Returns
+    -------
+    dict
+        Paths: ``dataset``, ``nominal_urdf``, ``true_urdf``, ``ground_truth``, ``config``.
+    """
+    if labels not in ("detect", "perfect"):
+        raise ValueError(f"labels: expected 'detect' or 'perfect', got {labels!r}")
+    output = os.path.abspath(os.path.expanduser(output))
+    os.makedirs(output, exist_ok=True)
+    sim = DemoSim(seed, pattern_type)
+    cfg = demo_config(pattern_type)
+    stops = scenario(n_collections, seed, sim.pattern)
+    collections = {}
+    for i, stop in enumerate(stops):
+        data, labs = {}, {}
+        for k, s in enumerate(SENSORS):
+            rng = np.random.default_rng([seed, i, k, 53])
+            if s in robot.CAMERAS:
+                data[s], labs[s] = _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, output, side_files)
+            elif s == "lidar3d":
+                data[s], labs[s] = _lidar3d(sim, i, stop, labels, range_noise, rng, output)
+            else:
+                data[s], labs[s] = _lidar2d(sim, i, stop, labels, range_noise, rng)
+        collections[collection_key(i)] = {
+            "data": data, "labels": {"pattern_1": labs}, "transforms": sim.transforms(stop.joints),
+            "joints": {name: {"position": float(q)} for name, q in stop.joints.items()}}
+        if progress:
+            progress(i + 1, len(stops))
+    dataset = {"_metadata": {"version": "3.0", "date": DATE, "user": "atom_rviz_calibration demo",
+                             "generator": "atom_rviz_calibration.demo.maker", "collections_count": len(stops),
+                             "demo": {"seed": seed, "labels": labels}},
+               "calibration_config": cfg, "sensors": _sensors_entry(sim, cfg), "collections": collections,
+               "patterns": {"pattern_1": sim.pattern.to_json()}}
+    paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
+             "true_urdf": os.path.join(output, "true.urdf"), "ground_truth": os.path.join(output, "ground_truth.json"),
+             "config": os.path.join(output, "config.yml")}
+    _save_dataset(dataset, paths["dataset"])
+    atomic_write_bytes(paths["nominal_urdf"], robot.nominal_urdf().encode("utf-8"))
+    atomic_write_bytes(paths["true_urdf"], robot.true_urdf(seed).encode("utf-8"))
+    _save_json(paths["ground_truth"], ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise))
+    _copy_config(paths["config"], pattern_type)
+    return paths
+
+
+def _save_dataset(dataset, path):
+    try:
+        from ..dataset import save_dataset  # noqa: PLC0415 (data layer, when present)
+    except ImportError:
+        _save_json(path, dataset)
+        return
+    save_dataset(dataset, path)
+
+
+def _copy_config(dest, pattern_type):
+    with open(CONFIG_FILE, encoding="utf-8") as f:
+        text = f.read()
+    if pattern_type != "charuco":
+        text = text.replace('pattern_type: "charuco"', f'pattern_type: "{pattern_type}"')
+    atomic_write_bytes(dest, text.encode("utf-8"))
+
+
+def main(argv=None):
+    """Command line: ``make_demo_dataset --collections N --seed S --output DIR [...]``."""
+    ap = argparse.ArgumentParser(prog="make_demo_dataset", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--collections", "-n", type=int, default=30, help="number of collections (default 30)")
+    ap.add_argument("--seed", "-s", type=int, default=0, help="seed of everything (default 0)")
+    ap.add_argument("--output", "-o", required=True, help="output folder")
+    ap.add_argument("--labels", choices=("detect", "perfect"), default="detect",
+                    help="detect: render and label (default); perfect: exact labels + noise, no rendering")
+    ap.add_argument("--image-noise", type=float, default=0.5, help="perfect labels: corner noise sigma, px")
+    ap.add_argument("--pixel-noise", type=float, default=2.0, help="detect labels: intensity noise sigma, grey levels")
+    ap.add_argument("--range-noise", type=float, default=0.01, help="LiDAR range noise sigma, m (default 0.01)")
+    ap.add_argument("--pattern", choices=("charuco", "chessboard"), default="charuco")
+    ap.add_argument("--no-side-files", action="store_true", help="do not write camera images")
+    args = ap.parse_args(argv)
+    if args.collections < 1:
+        ap.error("--collections must be >= 1")
+    t0 = time.monotonic()
+
+    def progress(k, n):
+        if k == n or k % max(n // 10, 1) == 0:
+            print(f"collection {k}/{n}", file=sys.stderr, flush=True)
+
+    paths = make_dataset(args.output, args.collections, args.seed, args.labels, args.image_noise, args.range_noise,
+                         args.pattern, not args.no_side_files, args.pixel_noise, progress=progress)
+    for key, path in paths.items():
+        print(f"{key}: {path}")
+    print(f"time: {time.monotonic() - t0:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
