@@ -7,7 +7,9 @@ pattern frame, x along ``dimension.x``. Rejection rules:
   ``detected: False``. The 180-degree ambiguity of the grid is resolved with the square colours
   (the square diagonally outside corner 0 is black, as printed by the demo and by OpenCV's
   ChArUco boards) and the handedness (a camera sees the printed face with x to the right of y).
-- ChArUco: at least :data:`MIN_CHARUCO_CORNERS` interpolated corners, else ``detected: False``.
+- ChArUco: at least :data:`MIN_CHARUCO_CORNERS` interpolated corners whose sub-pixel window
+  lies inside the image (corners closer to the image border than the window are dropped: their
+  refinement is clipped and biased), else ``detected: False``.
 
 Pure Python (OpenCV 4.6's old aruco API); never imports rospy.
 """
@@ -138,8 +140,13 @@ def detect_corners(image, pattern, K=None, D=None):
     ch_ids, ch_pts = ch_ids[keep], ch_pts[keep]
     if len(ch_ids) < MIN_CHARUCO_CORNERS:
         return none
-    ch_pts = _refine_charuco(grey, pattern, ch_ids, ch_pts)
-    return _result(ch_ids, ch_pts)
+    ch_pts, half = _refine_charuco(grey, pattern, ch_ids, ch_pts)
+    h, w = grey.shape
+    inside = ((ch_pts[:, 0] >= half) & (ch_pts[:, 0] <= w - 1 - half) & (ch_pts[:, 1] >= half)
+              & (ch_pts[:, 1] <= h - 1 - half))
+    if np.count_nonzero(inside) < MIN_CHARUCO_CORNERS:
+        return none
+    return _result(ch_ids[inside], ch_pts[inside])
 
 
 def _marker_quads(pattern, grow):
@@ -168,7 +175,7 @@ def _refine_charuco(grey, pattern, ids, pts):
     obj = pattern.corners[ids, :2]
     H, _ = cv2.findHomography(obj, pts, 0)
     if H is None:
-        return pts
+        return pts, 2
     gap = (pattern.size - float(pattern.inner_size or 0.75 * pattern.size)) / 2.0
     quads = _marker_quads(pattern, grow=0.25 * gap)
     img_q = cv2.perspectiveTransform(quads.reshape(-1, 1, 2), H).reshape(-1, 4, 2)
@@ -185,4 +192,4 @@ def _refine_charuco(grey, pattern, ids, pts):
                            (-1, -1), _SUBPIX).reshape(-1, 2)
     moved = np.linalg.norm(ref - pts, axis=1) > 0.3 * spacing_px  # a refinement that ran away
     ref[moved] = pts[moved]
-    return ref
+    return ref, half
