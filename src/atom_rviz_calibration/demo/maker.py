@@ -17,13 +17,12 @@ Same arguments, same bytes. Pure Python; never imports rospy.
 import argparse
 import json
 import os
-import struct
 import sys
 import time
 
-import cv2
 import numpy as np
 
+from ..dataset import collection_key, save_dataset, write_image, write_pcd
 from ..fileio import atomic_write_bytes
 from ..labelling.camera import MIN_CHARUCO_CORNERS, detect_corners
 from ..labelling.lidar2d import label_scan
@@ -37,53 +36,6 @@ from .sim import SENSORS, DemoSim
 
 DATE = "2026-01-01T00:00:00"  # fixed, so the same seed gives the same bytes
 STOP_PERIOD = 5  # seconds between the stamps of consecutive collections
-
-
-def collection_key(i):
-    """Zero-padded collection name ("000", ...; more digits past 999)."""
-    try:
-        from ..dataset import collection_key as key  # noqa: PLC0415 (data layer, when present)
-        return key(i)
-    except ImportError:
-        return f"{i:03d}"
-
-
-def write_pcd(path, fields):
-    """Write a binary PCD (v0.7) atomically; ``fields``: {name: (n,) array}, float32 or uint16."""
-    names = list(fields)
-    arrays = [np.asarray(fields[k]) for k in names]
-    n = len(arrays[0]) if arrays else 0
-    types = {np.dtype(np.float32): ("F", 4), np.dtype(np.uint16): ("U", 2), np.dtype(np.float64): ("F", 8),
-             np.dtype(np.uint32): ("U", 4), np.dtype(np.int32): ("I", 4), np.dtype(np.uint8): ("U", 1)}
-    spec = [types[a.dtype] for a in arrays]
-    header = ("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-              f"FIELDS {' '.join(names)}\nSIZE {' '.join(str(s) for _, s in spec)}\n"
-              f"TYPE {' '.join(t for t, _ in spec)}\nCOUNT {' '.join('1' for _ in names)}\n"
-              f"WIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n")
-    rec = np.empty(n, dtype=[(k, a.dtype) for k, a in zip(names, arrays)])
-    for k, a in zip(names, arrays):
-        rec[k] = a
-    atomic_write_bytes(path, header.encode("ascii") + rec.tobytes())
-
-
-def read_pcd(path):
-    """Read a binary PCD written by :func:`write_pcd`: {field: (n,) array}."""
-    with open(path, "rb") as f:
-        blob = f.read()
-    end = blob.index(b"DATA binary\n") + len(b"DATA binary\n")
-    head = dict(line.split(" ", 1) for line in blob[:end].decode("ascii").splitlines() if not line.startswith("#"))
-    names, sizes, types = head["FIELDS"].split(), head["SIZE"].split(), head["TYPE"].split()
-    code = {"F": "f", "U": "u", "I": "i"}
-    dt = np.dtype([(k, f"<{code[t]}{s}") for k, s, t in zip(names, sizes, types)])
-    rec = np.frombuffer(blob[end:], dtype=dt, count=int(head["POINTS"]))
-    return {k: rec[k].copy() for k in names}
-
-
-def _write_image(folder, name, img):
-    ok, buf = cv2.imencode(".png", img)
-    if not ok:
-        raise OSError(f"{folder}/{name}: PNG encoding failed")
-    atomic_write_bytes(os.path.join(folder, name), buf.tobytes())
 
 
 def _header(i, frame):
@@ -121,7 +73,7 @@ def _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, folder, side
         label = detect_corners(img, sim.pattern, K, D)
         if side_files:
             name = f"{s}_{collection_key(i)}.png"
-            _write_image(folder, name, img)
+            write_image(folder, name, img)
             data["data_file"] = name
         return data, label
     uv, ok = sim.exact_corners(s, stop.joints, stop.T_world_pattern)
@@ -268,21 +220,12 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
     paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
              "true_urdf": os.path.join(output, "true.urdf"), "ground_truth": os.path.join(output, "ground_truth.json"),
              "config": os.path.join(output, "config.yml")}
-    _save_dataset(dataset, paths["dataset"])
+    save_dataset(dataset, paths["dataset"])
     atomic_write_bytes(paths["nominal_urdf"], robot.nominal_urdf().encode("utf-8"))
     atomic_write_bytes(paths["true_urdf"], robot.true_urdf(seed).encode("utf-8"))
     _save_json(paths["ground_truth"], ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise))
     _copy_config(paths["config"], pattern_type)
     return paths
-
-
-def _save_dataset(dataset, path):
-    try:
-        from ..dataset import save_dataset  # noqa: PLC0415 (data layer, when present)
-    except ImportError:
-        _save_json(path, dataset)
-        return
-    save_dataset(dataset, path)
 
 
 def _copy_config(dest, pattern_type):
