@@ -55,7 +55,13 @@ public:
   void save(rviz::Config config) const;
   void load(const rviz::Config& config);
 
-  /** @brief Run @p program with @p prefix_args before the calibrate arguments (tests use a fake). */
+  /**
+   * @brief Run @p program with @p prefix_args before the calibrate arguments (tests use a fake).
+   *
+   * By default the tab runs `<prefix>/lib/atom_rviz_calibration/calibrate` (what
+   * `rosrun atom_rviz_calibration calibrate` runs; rosrun itself when it is not found) and shows
+   * the rosrun form.
+   */
   void setCalibrateCommand(const QString& program, const QStringList& prefix_args);
 
   /** @brief The table's current values. */
@@ -119,8 +125,9 @@ private:
   QLineEdit* oj_edit_ = nullptr;
   QComboBox* loss_combo_ = nullptr;
 
-  QString program_;
+  QString program_;  // shown in the command line
   QStringList prefix_args_;
+  bool custom_command_ = false;  // setCalibrateCommand() was used: run exactly what is shown
   QTemporaryDir temp_dir_;
   QString results_file_;
   QString auto_json_;  // the -json value we filled in ourselves (replaced when the dataset moves)

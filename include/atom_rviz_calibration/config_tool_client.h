@@ -11,11 +11,19 @@
 namespace atom_rviz_calibration
 {
 /**
+ * @brief Path of executable @p name of package @p package, as `rosrun` would find it in the
+ * devel/install spaces: the first `<prefix>/lib/<package>/<name>` over CMAKE_PREFIX_PATH.
+ * @return the path, or an empty string when there is none (callers then fall back to rosrun).
+ */
+QString findPackageExecutable(const QString& package, const QString& name);
+
+/**
  * @brief Runs the Python core's `config_tool` as a child process (argument list, never a shell)
  * and hands its one-JSON-object stdout to a callback on the GUI thread.
  *
- * By default the command is `rosrun atom_rviz_calibration config_tool ...`; the environment
- * variable ATOM_CONFIG_TOOL (a path to an executable) or setCommand() override it (tests).
+ * By default the command is `<prefix>/lib/atom_rviz_calibration/config_tool ...` (what rosrun
+ * would run; rosrun itself when that is not found); the environment variable ATOM_CONFIG_TOOL
+ * (a path to an executable) or setCommand() override it (tests).
  * One request at a time: start() refuses while a previous one runs.
  */
 class ConfigToolClient : public QObject

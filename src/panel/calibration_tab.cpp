@@ -22,6 +22,7 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 
+#include "atom_rviz_calibration/config_tool_client.h"
 #include "atom_rviz_calibration/progress_charts.h"
 #include "ui_calibration_tab.h"
 
@@ -126,6 +127,7 @@ void CalibrationTab::setCalibrateCommand(const QString& program, const QStringLi
 {
   program_ = program;
   prefix_args_ = prefix_args;
+  custom_command_ = true;
   updateCommandLine();
 }
 
@@ -561,7 +563,11 @@ void CalibrationTab::onCalibrateClicked()
   });
   ui_->outputEdit->appendPlainText("$ " + commandLine());
   run_clock_.start();
-  p->start(program_, prefix_args_ + args);
+  const QString direct = custom_command_ ? QString() : findPackageExecutable("atom_rviz_calibration", "calibrate");
+  if (!direct.isEmpty())
+    p->start(direct, args);  // exactly what rosrun would exec, without its package search
+  else
+    p->start(program_, prefix_args_ + args);
   setRunStatus("Running calibrate…");
   ui_->resultTabs->setCurrentWidget(ui_->progressPage);
   updateButtons();

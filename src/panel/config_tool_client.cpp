@@ -1,6 +1,9 @@
 #include "atom_rviz_calibration/config_tool_client.h"
 
+#include <QDir>
+#include <QFileInfo>
 #include <QJsonDocument>
+#include <QProcessEnvironment>
 #include <QTimer>
 
 namespace atom_rviz_calibration
@@ -19,11 +22,26 @@ QString tail(const QByteArray& bytes, int max_chars = 400)
 }
 }  // namespace
 
+QString findPackageExecutable(const QString& package, const QString& name)
+{
+  const QString prefixes = QProcessEnvironment::systemEnvironment().value("CMAKE_PREFIX_PATH");
+  for (const QString& prefix : prefixes.split(QLatin1Char(':'), Qt::SkipEmptyParts))
+  {
+    const QFileInfo candidate(QDir(prefix).filePath(QStringLiteral("lib/%1/%2").arg(package, name)));
+    if (candidate.isFile() && candidate.isExecutable())
+      return candidate.absoluteFilePath();
+  }
+  return {};
+}
+
 ConfigToolClient::ConfigToolClient(QObject* parent) : QObject(parent)
 {
   const QByteArray override_path = qgetenv("ATOM_CONFIG_TOOL");
+  const QString found = findPackageExecutable("atom_rviz_calibration", "config_tool");
   if (!override_path.isEmpty())
     setCommand(QString::fromLocal8Bit(override_path), {});
+  else if (!found.isEmpty())
+    setCommand(found, {});
   else
     setCommand(QStringLiteral("rosrun"), { QStringLiteral("atom_rviz_calibration"), QStringLiteral("config_tool") });
 }

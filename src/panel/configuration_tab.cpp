@@ -270,7 +270,10 @@ void ConfigurationTab::onSaveDone(const QJsonObject& reply)
     const QString path = path_;
     setProblems({});
     after_load_note_ = QStringLiteral("Saved %1. ").arg(path);
-    loadFile(path);  // show the file as the core normalised it; tells the other tabs too
+    if (reply.contains("config"))
+      onLoadDone(reply);  // the core answers with the file as it now is
+    else
+      loadFile(path);  // older tools: read it back
     return;
   }
   const QJsonArray problems = reply.value("problems").toArray();
@@ -353,6 +356,8 @@ void ConfigurationTab::recordEdit(const Field& f, const QString& text)
   switch (f.kind)
   {
     case Kind::Text:
+      if (t.isEmpty())
+        value = QJsonValue(QJsonValue::Null);  // "none" (the core says whether that is allowed)
       break;
     case Kind::Bool:
       value = (t == "true");

@@ -1,0 +1,16 @@
+# Tests of the RViz panel (included by CMakeLists.txt when CATKIN_ENABLE_TESTING).
+find_package(Qt5 REQUIRED COMPONENTS Test)
+
+# Pure logic: no master needed, a plain gtest.
+catkin_add_gtest(panel_logic_test test/panel/test_panel_logic.cpp)
+if(TARGET panel_logic_test)
+  target_link_libraries(panel_logic_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Core)
+endif()
+
+# The tabs against recording servers: needs a master, so test/ros/panel_tabs.test runs it
+# (CMakeLists.txt registers every test/ros/*.test with add_rostest).
+catkin_add_executable_with_gtest(panel_tabs_test test/panel/test_panel_tabs.cpp test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
+if(TARGET panel_tabs_test)
+  target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test)
+  add_dependencies(tests panel_tabs_test)
+endif()
