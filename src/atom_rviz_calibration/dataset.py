@@ -1,0 +1,244 @@
+"""Read, check and write ATOM datasets (``dataset.json`` + side files; layout: docs/dataset.md).
+
+Pure Python; never imports rospy. Every write is atomic (temp file in the same folder, fsync,
+``os.replace``) and ``save_dataset`` keeps the previous file as ``dataset.json.bak``, so a crash or
+a SIGKILL mid-save never loses a collection already saved.
+"""
+import json
+import math
+import os
+import shutil
+import threading
+
+import numpy as np
+
+from .dataset_check import check_dataset
+from .dataset_files import check_side_file_name, read_image, read_pcd, write_image, write_pcd
+from .errors import DatasetError
+from .fileio import atomic_write_bytes
+from .selection import describe_keys
+
+__all__ = ["DATASET_FILE", "collection_key", "dataset_folder", "dataset_file", "load_dataset",
+           "save_dataset", "load_sensor_data", "DatasetStore", "write_image", "read_image",
+           "write_pcd", "read_pcd", "check_dataset", "dumps"]
+
+DATASET_FILE = "dataset.json"
+DATASET_VERSION = "3.0"
+
+
+def collection_key(i):
+    """Collection key of index ``i``: ``7 -> "007"``, ``1234 -> "1234"``."""
+    if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or i < 0:
+        raise DatasetError(f"collection index must be an integer >= 0, got {i!r}")
+    return f"{int(i):03d}"
+
+
+def dataset_folder(path):
+    """The dataset folder of ``path`` (a dataset.json file or the folder itself), absolute."""
+    path = os.path.abspath(path)
+    return path if os.path.isdir(path) else os.path.dirname(path)
+
+
+def dataset_file(path):
+    """The dataset.json of ``path`` (a dataset.json file or its folder), absolute."""
+    path = os.path.abspath(path)
+    return os.path.join(path, DATASET_FILE) if os.path.isdir(path) else path
+
+
+def load_dataset(path, check_files=False):
+    """Load and check a dataset.
+
+    Parameters
+    ----------
+    path : str
+        dataset.json or its folder.
+    check_files : bool
+        Also require every side file (``data_file``) to exist. Otherwise missing side files are
+        reported when :func:`load_sensor_data` reads them.
+
+    Returns
+    -------
+    dict
+        The dataset as plain JSON data (see :func:`dataset_folder` for where side files live).
+
+    Raises
+    ------
+    DatasetError
+        Missing / unreadable file, invalid or truncated JSON (with line and column), or structure
+        errors, each naming the collection and key at fault.
+    """
+    file = dataset_file(path)
+    try:
+        with open(file, encoding="utf-8") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"cannot read dataset {file}: {exc}") from None
+    try:
+        dataset = json.loads(text)
+    except json.JSONDecodeError as exc:
+        ends_early = exc.pos >= len(text.rstrip()) or exc.msg.startswith("Unterminated string")
+        hint = " (the file ends early: truncated?)" if ends_early else ""
+        if os.path.exists(file + ".bak"):
+            hint += f"; the previous version is in {file}.bak"
+        raise DatasetError(f"{file}: invalid JSON at line {exc.lineno}, column {exc.colno}: "
+                           f"{exc.msg}{hint}") from None
+    errors = check_dataset(dataset, os.path.dirname(file) if check_files else None)
+    if errors:
+        raise DatasetError(f"{file}: " + ("\n  ".join(errors) if len(errors) > 1 else errors[0]))
+    return dataset
+
+
+def _json_default(obj):
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(type(obj).__name__)
+
+
+def _find_bad(obj, where=""):
+    """Dotted key of the first value JSON cannot hold (NaN / inf / an unknown type), or None."""
+    if isinstance(obj, float) or isinstance(obj, np.floating):
+        return None if math.isfinite(obj) else (where, f"{obj} (JSON has no NaN/infinity)")
+    if isinstance(obj, np.ndarray):
+        if obj.dtype.kind == "f" and not np.isfinite(obj).all():
+            return where, "NaN/infinity in an array (JSON has none)"
+        return None if obj.dtype.kind in "fiub" else (where, f"array of {obj.dtype}")
+    if isinstance(obj, dict):
+        items = obj.items()
+    elif isinstance(obj, (list, tuple)):
+        items = ((f"[{i}]", v) for i, v in enumerate(obj))
+    else:
+        ok = obj is None or isinstance(obj, (str, int, bool, np.integer, np.bool_))
+        return None if ok else (where, f"a {type(obj).__name__} (not JSON data)")
+    for k, v in items:
+        sub = f"{where}{k}" if str(k).startswith("[") else (f"{where}.{k}" if where else str(k))
+        bad = _find_bad(v, sub)
+        if bad:
+            return bad
+    return None
+
+
+def dumps(dataset, indent=None):
+    """JSON text of a dataset; numpy arrays/scalars become lists/numbers; NaN is refused.
+
+    Raises
+    ------
+    DatasetError
+        A value JSON cannot hold, naming its key.
+    """
+    try:
+        return json.dumps(dataset, allow_nan=False, default=_json_default, indent=indent)
+    except (ValueError, TypeError):
+        where, what = _find_bad(dataset) or ("?", "a value JSON cannot hold")
+        raise DatasetError(f"cannot save {where}: {what}") from None
+
+
+def _backup(file):
+    """Make ``file.bak`` the current ``file`` (a hard link swapped in atomically; else a copy)."""
+    bak = file + ".bak"
+    if not os.path.exists(file) or (os.path.exists(bak) and os.path.samefile(file, bak)):
+        return  # nothing to keep, or the backup already is the current file (a failed save)
+    tmp = f"{file}.bak.{os.getpid()}.{threading.get_ident()}.tmp"
+    if os.path.lexists(tmp):
+        os.unlink(tmp)
+    try:
+        os.link(file, tmp)
+    except OSError:  # no hard links on this file system
+        shutil.copy2(file, tmp)
+    os.replace(tmp, bak)
+
+
+def save_dataset(dataset, path):
+    """Write a dataset atomically, keeping the previous file as ``dataset.json.bak``.
+
+    Parameters
+    ----------
+    dataset : dict
+    path : str
+        dataset.json or its (existing) folder.
+
+    Returns
+    -------
+    str
+        The dataset.json written.
+
+    Raises
+    ------
+    DatasetError
+        NaN / infinity or a non-JSON value (named by key); nothing is written then.
+    """
+    file = dataset_file(path)
+    data = dumps(dataset).encode("utf-8")
+    _backup(file)
+    return atomic_write_bytes(file, data)
+
+
+def load_sensor_data(folder, dataset, collection, sensor):
+    """The data of one sensor in one collection.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8
+        For an rgb image (BGR; grey or BGRA side files are converted).
+    ndarray, shape (H, W)
+        For a depth image, as stored (uint16 PNG, usually millimetres; float32 TIFF, metres).
+    dict of str -> ndarray, shape (n,)
+        For a point cloud (fields of the PCD side file).
+    dict
+        For a LaserScan: the inline message with ``ranges`` (and ``intensities``) as float arrays.
+
+    Raises
+    ------
+    DatasetError
+        Unknown collection or sensor, or a missing / unreadable side file (naming all three).
+    """
+    collections = dataset.get("collections", {})
+    if collection not in collections:
+        raise DatasetError(f"collection '{collection}' does not exist; existing: "
+                           f"{describe_keys(collections)}")
+    data = collections[collection].get("data", {})
+    if sensor not in data:
+        raise DatasetError(f"collection '{collection}' has no data for sensor '{sensor}'; it has: "
+                           f"{', '.join(data) or '(none)'}")
+    entry = data[sensor]
+    name = entry.get("data_file")
+    where = f"collection '{collection}', sensor '{sensor}'"
+    if name is None:
+        if "ranges" not in entry:
+            raise DatasetError(f"{where}: the entry has neither 'data_file' nor inline 'ranges'")
+        scan = dict(entry)
+        for field in ("ranges", "intensities"):
+            if field in scan:
+                scan[field] = np.asarray(scan[field], dtype=float)
+        return scan
+    try:
+        if name.lower().endswith(".pcd"):
+            check_side_file_name(name)
+            path = os.path.join(folder, name)
+            if not os.path.isfile(path):
+                raise DatasetError(f"side file '{name}' not found in {folder}")
+            return read_pcd(path)
+        if name.lower().endswith((".png", ".jpg", ".jpeg", ".tiff", ".tif")):
+            image = read_image(folder, name)
+            modality = dataset.get("sensors", {}).get(sensor, {}).get("modality")
+            return _bgr(image) if modality == "rgb" else image
+    except DatasetError as exc:
+        raise DatasetError(f"{where}: {exc}") from None
+    raise DatasetError(f"{where}: side file '{name}' has an unknown type (expected .png, .tiff, .jpg "
+                       "or .pcd)")
+
+
+def _bgr(image):
+    import cv2
+    if image.ndim == 2 or image.shape[2] == 1:
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
+    return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR) if image.shape[2] == 4 else image
+
+
+def __getattr__(name):
+    """``DatasetStore`` lives in :mod:`.dataset_store` (which uses this module); re-export it lazily."""
+    if name == "DatasetStore":
+        from .dataset_store import DatasetStore
+        return DatasetStore
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
