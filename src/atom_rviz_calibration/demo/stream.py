@@ -1,0 +1,97 @@
+"""The simulator's sensor stream as plain arrays, at any time ``t`` (seconds since the start).
+
+Shared by the simulator node (live topics) and the bag writer, so both publish the same data.
+Rendering uses the TRUE description; frames seen while everything stands still are rendered
+once per stop and only get fresh noise. Pure Python; never imports rospy.
+"""
+import os
+
+import numpy as np
+
+from . import robot
+from .maker import _pose_json, ground_truth
+from .scenario import scenario
+from .sim import DemoSim, Timeline
+
+SENSOR_INDEX = {"hand_camera": 0, "world_camera": 1, "lidar3d": 2, "lidar2d": 3}
+
+
+class Stream:
+    """Everything the demo's sensors and joints report over time.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the true description, the stops and every noise source.
+    n_stops : int
+    still_time, move_time : float
+        Seconds standing still at each stop / moving between stops.
+    loop : bool
+        Start over after the last stop.
+    pattern_type : str
+        ``"charuco"`` or ``"chessboard"``.
+    image_noise : float
+        Image intensity noise sigma, grey levels.
+    range_noise : float
+        LiDAR range noise sigma, metres.
+    supersample : int
+        Camera render supersampling.
+    """
+
+    def __init__(self, seed=0, n_stops=20, still_time=3.0, move_time=2.0, loop=True, pattern_type="charuco",
+                 image_noise=2.0, range_noise=0.01, supersample=4):
+        self.seed, self.image_noise, self.range_noise = int(seed), float(image_noise), float(range_noise)
+        self.sim = DemoSim(seed, pattern_type, supersample)
+        self.stops = scenario(n_stops, seed, self.sim.pattern)
+        self.timeline = Timeline(self.stops, still_time, move_time, loop)
+        self.rngs = {s: np.random.default_rng([self.seed, k, 71]) for s, k in SENSOR_INDEX.items()}
+        self._cache = {}
+
+    def state(self, t):
+        """``(joints {name: rad}, T_world_pattern (4, 4), stop index or None)`` at ``t`` s."""
+        return self.timeline.state(t)
+
+    def image(self, sensor, t):
+        """bgr8 frame (480, 640, 3) of camera ``sensor`` at ``t``."""
+        joints, T_wp, stop = self.state(t)
+        cam = self.sim.cameras[sensor]
+        cached = self._cache.get(sensor)  # one entry per sensor: safe with one thread per sensor
+        if stop is not None and cached is not None and cached[0] == stop:
+            clean = cached[1]
+        else:
+            clean = cam.render(self.sim.T_cam_pattern(sensor, joints, T_wp), noise=0.0).astype(np.float32)
+            if stop is not None:
+                self._cache[sensor] = (stop, clean)
+        rng = self.rngs[sensor]
+        if self.image_noise > 0:
+            noisy = clean + rng.normal(0.0, self.image_noise, size=clean.shape[:2]).astype(np.float32)[..., None]
+        else:
+            noisy = clean
+        return np.clip(noisy + 0.5, 0, 255).astype(np.uint8)
+
+    def cloud(self, t):
+        """3D LiDAR sweep at ``t``: dict of ``points`` (n, 3) float32, ``intensity``, ``ring``, ``on_board``."""
+        joints, T_wp, _ = self.state(t)
+        return self.sim.cloud(joints, T_wp, self.range_noise, self.rngs["lidar3d"])
+
+    def scan(self, t):
+        """2D LiDAR scan at ``t``: dict of ``ranges`` (n,) float32 (inf = no return), ``on_board``."""
+        joints, T_wp, _ = self.state(t)
+        return self.sim.scan(joints, T_wp, self.range_noise, self.rngs["lidar2d"])
+
+    def joint_state(self, t):
+        """``(names, positions)`` of the arm joints at ``t``."""
+        joints, _, _ = self.state(t)
+        names = list(robot.ARM_JOINTS)
+        return names, [float(joints[n]) for n in names]
+
+    def ground_truth(self, true_urdf_path):
+        """Ground-truth dict (true atomic transforms, per-stop true pattern poses and timing)."""
+        gt = ground_truth(self.sim, self.stops, self.seed, "simulator", None, self.range_noise, self.image_noise)
+        gt["true_urdf"] = os.path.abspath(true_urdf_path)
+        gt["still_time"], gt["move_time"] = self.timeline.still, self.timeline.move
+        gt["stops"] = [{"index": i, "kind": st.kind, "t_start": i * self.timeline.period,
+                        "t_end": i * self.timeline.period + self.timeline.still,
+                        "joints": {k: float(v) for k, v in st.joints.items()},
+                        "T_world_pattern": _pose_json(st.T_world_pattern)} for i, st in enumerate(self.stops)]
+        return gt
