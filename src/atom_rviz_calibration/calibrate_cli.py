@@ -105,11 +105,13 @@ class PrintProgress:
     """Progress to stdout (one line per iteration with -vo, else start and end only)."""
 
     def __init__(self, every=False, stream=sys.stdout):
-        self.every, self.stream, self.header = every, stream, False
+        self.every, self.stream, self.header, self.last = every, stream, False, None
 
     def __call__(self, rec):
-        if not (self.every or rec["status"] not in ("running",)):
+        key = (rec["iteration"], rec["status"])
+        if not (self.every or rec["status"] != "running") or key == self.last or not rec.get("sensor_rms"):
             return
+        self.last = key
         names = list(rec["sensor_rms"])
         if not self.header:
             print("iter  total_error       elapsed  " + "  ".join(f"{n}[{'mm' if rec['units'][n] == 'm' else 'px'}]"
@@ -194,15 +196,15 @@ def run(args, progress=None, stop=None):
     except (UnobservableError, CalibrationError) as exc:
         _final(progress, "failed", str(exc))
         return 1, report.failure_dict(str(exc))
-    blocks = evaluate(problem, result.state, jac=True)
-    cov, sigma2 = covariance(problem, blocks, options.loss, options.f_scale)
+    cov, sigma2 = covariance(problem, evaluate(problem, result.state, jac=True), options.loss, options.f_scale)
+    blocks = evaluate(problem, result.state, moments=False)  # every residual, for the tables
     outputs, code = {}, {"converged": 0, "stopped": 130}.get(result.status, 1)
     try:
         if args.output_xacro:
             write_urdf(dataset, problem, result.state, args.output_xacro, base_dir=folder)
             outputs["urdf"] = os.path.abspath(args.output_xacro)
         if args.output_json:
-            write_dataset(optimised_dataset(dataset, problem, result.state), args.output_json)
+            write_dataset(optimised_dataset(dataset, problem, result.state), args.output_json, folder)
             outputs["json"] = os.path.abspath(args.output_json)
     except AtomError as exc:
         result.message += f"; export failed: {exc}"

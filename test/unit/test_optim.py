@@ -24,7 +24,7 @@ def test_recovers_known_transforms_from_noisy_start(seed):
     _, _, truth, pb = _problem(20, seed, opts)
     res = solve(pb, initial_state(pb))
     assert res.status == "converged"
-    blocks = evaluate(pb, res.state, jac=True)
+    blocks = evaluate(pb, res.state, jac=True, moments=False)
     sig = transform_sigmas(pb, covariance(pb, blocks)[0])
     for s in pb.sensors:
         et, er = transform_error(res.state.A[s.name], truth["sensors"][s.name])
@@ -42,7 +42,7 @@ def test_recovers_known_transforms_from_noisy_start(seed):
 
 
 def _fd_check(pb, state, eps=1e-6):
-    blocks = evaluate(pb, state, jac=True)
+    blocks = evaluate(pb, state, jac=True, moments=False)
     G, C = pb.layout.n_global, pb.layout.n_local
     for k, b in enumerate(blocks):
         Jg_full = np.zeros((len(b.r), G))
@@ -50,8 +50,8 @@ def _fd_check(pb, state, eps=1e-6):
         for i in range(G):
             d = np.zeros(G)
             d[i] = eps
-            rp = evaluate(pb, apply_step(pb, state, d, None), jac=False)[k].r
-            rm = evaluate(pb, apply_step(pb, state, -d, None), jac=False)[k].r
+            rp = evaluate(pb, apply_step(pb, state, d, None), jac=False, moments=False)[k].r
+            rm = evaluate(pb, apply_step(pb, state, -d, None), jac=False, moments=False)[k].r
             fd = (rp - rm) / (2 * eps)
             scale = max(np.abs(fd).max(), np.abs(Jg_full[:, i]).max(), 1e-3)
             assert np.allclose(fd, Jg_full[:, i], atol=1e-5 * scale + 1e-6), (b.sensor.name, pb.layout.names[i])
@@ -60,8 +60,8 @@ def _fd_check(pb, state, eps=1e-6):
         for j in range(6):
             dl = np.zeros((C, 6))
             dl[:, j] = eps
-            rp = evaluate(pb, apply_step(pb, state, np.zeros(G), dl), jac=False)[k].r
-            rm = evaluate(pb, apply_step(pb, state, np.zeros(G), -dl), jac=False)[k].r
+            rp = evaluate(pb, apply_step(pb, state, np.zeros(G), dl), jac=False, moments=False)[k].r
+            rm = evaluate(pb, apply_step(pb, state, np.zeros(G), -dl), jac=False, moments=False)[k].r
             fd = (rp - rm) / (2 * eps)
             scale = max(np.abs(fd).max(), 1e-3)
             assert np.allclose(fd, b.Jl[:, j], atol=1e-5 * scale + 1e-6), (b.sensor.name, "pattern", j)
@@ -76,6 +76,23 @@ def test_analytic_jacobian_matches_finite_differences(oi, fixed):
     assert kinds == {"rgb", "lidar3d", "lidar2d"}
     assert any(s.is_limit.any() for s in pb.sensors if not s.is_camera)
     _fd_check(pb, initial_state(pb))
+
+
+@pytest.mark.parametrize("fixed", [False, True])
+def test_moment_normal_equations_equal_the_per_point_ones(fixed):
+    """The LiDAR plane residuals summarised by point moments give exactly the per-point sums."""
+    from atom_rviz_calibration.optim import normal
+    opts = Options(noisy_initial_guess=(0.05, 0.05), seed=4)
+    _, _, _, pb = _problem(4, 6, opts, fixed_pattern=fixed)
+    st = initial_state(pb)
+    G, C = pb.layout.n_global, pb.layout.n_local
+    a = normal.build(evaluate(pb, st, jac=True, moments=True), G, C)
+    b = normal.build(evaluate(pb, st, jac=True, moments=False), G, C)
+    for name in ("Hgg", "gg", "Hgl", "Hll", "gl"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.abs(y).max(initial=1.0)), name
+    ca, cb = normal.cost(evaluate(pb, st, moments=True)), normal.cost(evaluate(pb, st, moments=False))
+    assert abs(ca - cb) < 1e-9 * cb
 
 
 @pytest.mark.parametrize("model", ["rational_polynomial", "equidistant"])
@@ -134,7 +151,7 @@ def test_robust_loss_downweights_an_outlier_collection():
         errs[loss] = transform_error(res.state.A["hand_camera"], truth["sensors"]["hand_camera"])
         if loss == "huber":
             from atom_rviz_calibration.optim.report import per_collection
-            _, outliers = per_collection(pb, evaluate(pb, res.state))
+            _, outliers = per_collection(pb, evaluate(pb, res.state, moments=False))
             assert outliers and {o["collection"] for o in outliers} == {"003"}
     assert errs["huber"][0] < 0.5 * errs["linear"][0]
     assert errs["huber"][0] < 0.003

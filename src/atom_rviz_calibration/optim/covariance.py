@@ -8,6 +8,7 @@ import numpy as np
 
 from . import normal
 from .errors import UnobservableError
+from .residuals import sum_sq
 
 RCOND = 1e-10
 
@@ -78,7 +79,7 @@ def covariance(problem, blocks, loss="linear", k=1.0):
     lay = problem.layout
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
     S, _, _, rank = normal.reduced(ne, 0.0)
-    m = sum(len(b.r) for b in blocks)
+    m = sum(n for _, n in sum_sq(blocks).values())
     p = lay.n_global + int(np.sum(rank))
     sigma2 = 2.0 * normal.cost(blocks, loss, k) / max(m - p, 1)
     if not len(S):

@@ -68,7 +68,10 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
     except urdf.UrdfError:
         expanded = urdf.expand_xacro(path) if path.endswith(".xacro") else text
         new, how = urdf.update_joint_origins_text(expanded, origins, source=path), "expanded"
-    urdf.write_text_atomic(out_path, new)
+    try:
+        urdf.write_text_atomic(out_path, new)
+    except OSError as exc:
+        raise CalibrationError(f"-ox: cannot write '{out_path}': {exc}") from exc
     return how
 
 
@@ -94,8 +97,43 @@ def optimised_dataset(dataset, problem, state):
     return out
 
 
-def write_dataset(d, path):
-    """Write a dataset dict atomically (the data layer's save_dataset when available)."""
+def link_side_files(d, src_folder, dst_folder):
+    """Make the side files named by ``d`` available in ``dst_folder`` (hard link, else copy)."""
+    import shutil  # noqa: PLC0415
+    if os.path.abspath(src_folder) == os.path.abspath(dst_folder):
+        return
+    for col in d.get("collections", {}).values():
+        for entry in (col.get("data") or {}).values():
+            name = entry.get("data_file") if isinstance(entry, dict) else None
+            src, dst = os.path.join(src_folder, name or ""), os.path.join(dst_folder, name or "")
+            if not name or os.path.exists(dst) or not os.path.isfile(src):
+                continue
+            try:
+                os.link(src, dst)
+            except OSError:
+                shutil.copy2(src, dst)
+
+
+def write_dataset(d, path, src_folder=None):
+    """Write a dataset dict atomically (the data layer's save_dataset when available), creating
+    the folder and, when it differs from ``src_folder``, linking the side files next to it.
+
+    Raises
+    ------
+    CalibrationError
+        If the folder cannot be created or written (naming it).
+    """
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(folder, exist_ok=True)
+        if src_folder:
+            link_side_files(d, src_folder, folder)
+        return _save(d, path)
+    except OSError as exc:
+        raise CalibrationError(f"-oj: cannot write '{path}': {exc}") from exc
+
+
+def _save(d, path):
     try:
         from ..dataset import save_dataset  # noqa: PLC0415
     except ImportError:
@@ -127,7 +165,7 @@ def load_truth(path, dataset):
         for name, v in table.items():
             if name not in sensors or not isinstance(v, dict):
                 continue
-            v = v.get("transform", v)
+            v = v.get("transform") or v.get("true") or v
             if "matrix" in v:
                 out[name] = np.asarray(v["matrix"], dtype=float).reshape(4, 4)
             elif "trans" in v and "quat" in v:

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .moments import MomentBlock, accumulate
+
 LOSSES = ("linear", "huber", "soft_l1")
 
 
@@ -26,8 +28,14 @@ def rho(s, loss, k):
 
 
 def cost(blocks, loss="linear", k=1.0):
-    """0.5 * sum of rho(r^2) over all blocks."""
-    return 0.5 * sum(float(np.sum(rho(b.r * b.r, loss, k)[0])) for b in blocks)
+    """0.5 * sum of rho(r^2) over all blocks (moment blocks: linear loss only)."""
+    total = 0.0
+    for b in blocks:
+        if isinstance(b, MomentBlock):
+            total += float(np.sum(b.sum_sq()))
+        else:
+            total += float(np.sum(rho(b.r * b.r, loss, k)[0]))
+    return 0.5 * total
 
 
 @dataclass
@@ -56,6 +64,9 @@ def build(blocks, n_global, n_local, loss="linear", k=1.0):
     Hgg, gg = np.zeros((G, G)), np.zeros(G)
     Hgl, Hll, gl = np.zeros((C, G, 6)), np.zeros((C, 6, 6)), np.zeros((C, 6))
     for b in blocks:
+        if isinstance(b, MomentBlock):
+            accumulate(b, Hgg, gg, Hgl, Hll, gl)
+            continue
         w = rho(b.r * b.r, loss, k)[1]
         kg = len(b.gcols)
         if kg:

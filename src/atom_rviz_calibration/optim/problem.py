@@ -14,6 +14,7 @@ from ..patterns import Pattern
 from . import camera as cam
 from .errors import CalibrationError, DatasetError, SelectionError
 from .frames import chain_product, path_from_world, split_chain, tf_matrix
+from .moments import plane_moments
 from .observations import LIDAR_MODALITIES, camera_corners, lidar_points
 
 DEFAULT_SIGMA = {"rgb": 0.5, "lidar3d": 0.01, "lidar2d": 0.01, "depth": 0.01}
@@ -82,6 +83,12 @@ class Sensor:
     points: np.ndarray = None  # (n, 3) sensor-frame points (lidar/depth)
     is_limit: np.ndarray = None  # (n,) bool, limit (border) point
     limit_offset: np.ndarray = None  # (n,) m, expected inward offset of a limit point (0 elsewhere)
+    q: np.ndarray = None    # (n, 3) the points in the calibration_child frame (Q applied once)
+    limit_rows: np.ndarray = None  # indices of the limit points
+    mom_ci: np.ndarray = None    # per-collection plane-point moments (see moments.py)
+    mom_mean: np.ndarray = None
+    mom: np.ndarray = None
+    mom_n: np.ndarray = None
 
     @property
     def units(self):
@@ -301,4 +308,10 @@ def _build_sensor(dataset, name, ckeys, use, pattern, pname, anchored, options, 
         s.X, s.uv = np.vstack(X), np.vstack(uv)
     else:
         s.points, s.is_limit, s.limit_offset = np.vstack(pts), np.concatenate(lim), np.concatenate(off)
+        order = np.argsort(s.ci, kind="stable")  # already sorted; keep it guaranteed
+        s.q = np.einsum("nij,nj->ni", s.Q[s.ci, :3, :3], s.points) + s.Q[s.ci, :3, 3]
+        s.limit_rows = np.flatnonzero(s.is_limit)
+        plane = ~s.is_limit
+        s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.q[plane])
+        assert np.all(order == np.arange(len(order)))
     return s

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import camera as cam
+from .moments import MomentBlock, moment_block
 
 
 @dataclass
@@ -73,6 +74,16 @@ class Block:
     Jl: np.ndarray = None
 
 
+def inv_rigid(T):
+    """Inverse of rigid transforms (..., 4, 4) (transpose, not a general inverse)."""
+    out = np.zeros_like(T)
+    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
+    out[..., :3, :3] = Rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
+
+
 def _pattern_world(problem, state):
     """T_world_pattern per collection, (C, 4, 4)."""
     B = state.B if not problem.pattern_fixed else np.repeat(state.B[:1], len(problem.collections), axis=0)
@@ -83,7 +94,7 @@ def _cam_block(problem, s, state, Twb, jac):
     A = state.A[s.name]
     PA = s.P @ A                                   # world -> calibration_child
     Tws = PA @ s.Q                                 # world -> camera
-    M = np.linalg.inv(Tws) @ Twb                   # pattern -> camera, (C, 4, 4)
+    M = inv_rigid(Tws) @ Twb                   # pattern -> camera, (C, 4, 4)
     ci, X = s.ci, s.X
     Mr = M[ci]
     x = np.einsum("nij,nj->ni", Mr[:, :3, :3], X) + Mr[:, :3, 3]
@@ -92,7 +103,7 @@ def _cam_block(problem, s, state, Twb, jac):
         uv = cam.project(x, s.model, vec)
         return Block(s, ((uv - s.uv) / s.sigma).ravel(), np.repeat(ci, 2))
     uv, Jx, Jk = cam.project(x, s.model, vec, jacobian=True)
-    N = np.linalg.inv(PA) @ Twb                    # pattern -> calibration_child
+    N = inv_rigid(PA) @ Twb                    # pattern -> calibration_child
     Nr = N[ci]
     y = np.einsum("nij,nj->ni", Nr[:, :3, :3], X) + Nr[:, :3, 3]
     RQi = np.swapaxes(s.Q[:, :3, :3], 1, 2)[ci]    # calibration_child -> camera rotation
@@ -140,16 +151,17 @@ def edge_rows(problem, Xp, is_limit):
     return e, o
 
 
-def _lidar_block(problem, s, state, Twb, jac):
-    A = state.A[s.name]
-    G = np.linalg.inv(Twb) @ s.P @ A               # calibration_child -> pattern, (C, 4, 4)
-    ci = s.ci
-    Qr, Gr = s.Q[ci], G[ci]
-    q = np.einsum("nij,nj->ni", Qr[:, :3, :3], s.points) + Qr[:, :3, 3]
+def _lidar_block(problem, s, state, G, jac, rows=None):
+    """Per-point LiDAR residuals (all rows, or the subset ``rows``); ``G`` (C, 4, 4) = child -> pattern."""
+    ci, q, lim = s.ci, s.q, s.is_limit
+    off = s.limit_offset
+    if rows is not None:
+        ci, q, lim, off = ci[rows], q[rows], lim[rows], (None if off is None else off[rows])
+    Gr = G[ci]
     Xp = np.einsum("nij,nj->ni", Gr[:, :3, :3], q) + Gr[:, :3, 3]
-    e, o = edge_rows(problem, Xp, s.is_limit)
-    if s.limit_offset is not None:
-        o = o + s.limit_offset
+    e, o = edge_rows(problem, Xp, lim)
+    if off is not None:
+        o = o + off
     r = (np.einsum("ni,ni->n", e, Xp) - o) / s.sigma
     if not jac:
         return Block(s, r, ci)
@@ -170,10 +182,42 @@ def _lidar_block(problem, s, state, Twb, jac):
     return Block(s, r, ci, Jg, gcols, Jl)
 
 
-def evaluate(problem, state, jac=False):
-    """Residual blocks (one per sensor) at ``state``; with Jacobians when ``jac``."""
+def evaluate(problem, state, jac=False, moments=None):
+    """Residual blocks at ``state``; with Jacobians when ``jac``.
+
+    With ``moments`` (default: when the loss is linear) the LiDAR board points' plane residuals
+    come as one :class:`~.moments.MomentBlock` per sensor (exact sums, no per-point rows); the
+    limit points stay per point. ``moments=False`` gives every residual explicitly (reports).
+    """
+    if moments is None:
+        moments = problem.options.loss == "linear"
     Twb = _pattern_world(problem, state)
-    return [(_cam_block if s.is_camera else _lidar_block)(problem, s, state, Twb, jac) for s in problem.sensors]
+    out = []
+    for s in problem.sensors:
+        if s.is_camera:
+            out.append(_cam_block(problem, s, state, Twb, jac))
+            continue
+        G = inv_rigid(Twb) @ s.P @ state.A[s.name]
+        if moments:
+            out.append(moment_block(problem, s, G, jac))
+            if len(s.limit_rows):
+                out.append(_lidar_block(problem, s, state, G, jac, s.limit_rows))
+        else:
+            out.append(_lidar_block(problem, s, state, G, jac))
+    return out
+
+
+def sum_sq(blocks):
+    """{sensor name: (sum of squared normalised residuals, count)} over both block kinds."""
+    out = {}
+    for b in blocks:
+        if isinstance(b, MomentBlock):
+            v, n = float(np.sum(b.sum_sq())), float(np.sum(b.n))
+        else:
+            v, n = float(np.sum(b.r * b.r)), float(len(b.r))
+        a = out.get(b.sensor.name, (0.0, 0.0))
+        out[b.sensor.name] = (a[0] + v, a[1] + n)
+    return out
 
 
 def exp_increment(delta):

@@ -12,7 +12,7 @@ import numpy as np
 from . import normal
 from .covariance import check_observability
 from .errors import CalibrationError
-from .residuals import apply_step, evaluate
+from .residuals import apply_step, evaluate, sum_sq
 
 
 @dataclass
@@ -39,12 +39,12 @@ class SolveResult:
 
 def sensor_rms(problem, blocks):
     """{sensor: RMS residual in the sensor's units (px or m)}."""
-    return {b.sensor.name: float(np.sqrt(np.mean(b.r * b.r))) * b.sensor.sigma if len(b.r) else float("nan")
-            for b in blocks}
+    sigma = {s.name: s.sigma for s in problem.sensors}
+    return {name: float(np.sqrt(v / n)) * sigma[name] if n else float("nan") for name, (v, n) in sum_sq(blocks).items()}
 
 
 def _record(problem, it, blocks, t0, status, message=""):
-    return {"iteration": it, "total_error": float(sum(np.sum(b.r * b.r) for b in blocks)),
+    return {"iteration": it, "total_error": float(sum(v for v, _ in sum_sq(blocks).values())),
             "sensor_rms": sensor_rms(problem, blocks), "units": {s.name: s.units for s in problem.sensors},
             "elapsed": time.monotonic() - t0, "status": status, "message": message}
 
@@ -73,9 +73,9 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     lay = problem.layout
     t0 = time.monotonic()
     blocks = evaluate(problem, state, jac=True)
-    for b in blocks:
-        if not np.all(np.isfinite(b.r)):
-            raise CalibrationError(f"sensor '{b.sensor.name}': initial residuals are not finite "
+    for name, (v, _) in sum_sq(blocks).items():
+        if not np.isfinite(v):
+            raise CalibrationError(f"sensor '{name}': initial residuals are not finite "
                                    "(points behind a camera or a degenerate initial pose?)")
     f = normal.cost(blocks, loss, k)
     history = [_record(problem, 0, blocks, t0, "starting")]

@@ -1,0 +1,89 @@
+"""The ATOM-style solve, for benchmarking: scipy ``least_squares`` (trf) with 2-point finite
+differences over the whole parameter vector (``jac_sparsity`` given), global rotation-vector +
+translation parameters, and every modality's residuals divided by its mean initial residual
+(ATOM's normaliser), with ATOM calibrate's tolerances. It reuses this package's vectorised
+residual functions, so it is, if anything, faster than ATOM itself.
+"""
+import time
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.sparse import lil_matrix
+
+from ..transforms import matrix_from_rotvec_trans, rotvec_trans_from_matrix
+from .residuals import State, evaluate
+
+
+def _x_from_state(problem, state):
+    x = []
+    for s in problem.sensors:
+        if not s.anchored:
+            x += list(np.concatenate(rotvec_trans_from_matrix(state.A[s.name])))
+    for name in problem.layout.intr:
+        x += list(state.K[name])
+    for B in state.B:
+        x += list(np.concatenate(rotvec_trans_from_matrix(B)))
+    return np.array(x)
+
+
+def _state_from_x(problem, x, template):
+    st, i = template.copy(), 0
+    for s in problem.sensors:
+        if not s.anchored:
+            st.A[s.name] = matrix_from_rotvec_trans(x[i:i + 3], x[i + 3:i + 6])
+            i += 6
+    for name, idx in problem.layout.intr.items():
+        st.K[name] = x[i:i + len(idx)].copy()
+        i += len(idx)
+    st.B = np.array([matrix_from_rotvec_trans(x[i + 6 * k:i + 6 * k + 3], x[i + 6 * k + 3:i + 6 * k + 6])
+                     for k in range(len(template.B))])
+    return st
+
+
+def _sparsity(problem, blocks, n_x):
+    rows = sum(len(b.r) for b in blocks)
+    S = lil_matrix((rows, n_x), dtype=int)
+    col, sensor_cols = 0, {}
+    for s in problem.sensors:
+        if not s.anchored:
+            sensor_cols[s.name] = list(range(col, col + 6))
+            col += 6
+    for name, idx in problem.layout.intr.items():
+        sensor_cols.setdefault(name, []).extend(range(col, col + len(idx)))
+        col += len(idx)
+    r0 = 0
+    for b in blocks:
+        n = len(b.r)
+        rr = np.arange(r0, r0 + n)
+        for c in sensor_cols.get(b.sensor.name, []):
+            S[rr, c] = 1
+        pc = col + 6 * (np.zeros(n, int) if problem.pattern_fixed else b.ci)
+        for k in range(6):
+            S[rr, pc + k] = 1
+        r0 += n
+    return S.tocsr()
+
+
+def solve_atom_style(problem, state0, ftol=1e-5, xtol=1e-5, gtol=1e-5, diff_step=1e-4, max_nfev=None):
+    """Returns ``(State, info dict)`` with ``elapsed`` seconds, ``nfev``, ``status`` and ``message``."""
+    t0 = time.monotonic()
+    x0 = _x_from_state(problem, state0)
+    blocks0 = evaluate(problem, state0)
+    norm = {}
+    for b in blocks0:  # ATOM: each modality normalised by its mean initial residual (in its units)
+        norm.setdefault(b.sensor.modality, []).append(np.abs(b.r * b.sensor.sigma))
+    norm = {m: max(float(np.mean(np.concatenate(v))), 1e-12) for m, v in norm.items()}
+
+    def fun(x):
+        bl = evaluate(problem, _state_from_x(problem, x, state0))
+        return np.concatenate([b.r * b.sensor.sigma / norm[b.sensor.modality] for b in bl])
+
+    sp = _sparsity(problem, blocks0, len(x0))
+    res = least_squares(fun, x0, jac="2-point", jac_sparsity=sp, method="trf", x_scale="jac", ftol=ftol, xtol=xtol,
+                        gtol=gtol, diff_step=diff_step, max_nfev=max_nfev)
+    info = {"elapsed": time.monotonic() - t0, "nfev": int(res.nfev), "njev": int(res.njev or 0),
+            "status": int(res.status), "message": res.message, "normalisers": norm}
+    return _state_from_x(problem, res.x, state0), info
+
+
+__all__ = ["solve_atom_style", "State"]

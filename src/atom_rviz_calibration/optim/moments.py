@@ -1,0 +1,108 @@
+"""Point-to-plane residuals of LiDAR board points summarised by per-collection point moments.
+
+Within one collection every board point ``q`` (calibration_child frame, fixed) gives the residual
+``r = n . q + c`` and Jacobian rows that are *linear* in ``[q - q_mean; 1]``. So the sums the
+normal equations need (``sum J^T J``, ``sum J^T r``, ``sum r^2``) follow exactly from the 4x4
+central second-moment matrix of the points, computed once: the cost of a Gauss-Newton iteration
+no longer grows with the number of LiDAR points. Exact for the linear loss (robust losses use the
+per-point path).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class MomentBlock:
+    """Plane residuals of one sensor, per collection ``ci`` (Cs,):
+
+    ``Lg`` (Cs, kg, 4), ``Ll`` (Cs, 6, 4) or None, ``g`` (Cs, 4): rows ``J = L @ h`` and ``r = g . h``
+    with ``h = [q - q_mean; 1]``; ``mom`` (Cs, 4, 4) = ``sum h h^T``; ``n`` (Cs,) point counts."""
+    sensor: object
+    ci: np.ndarray
+    g: np.ndarray
+    mom: np.ndarray
+    n: np.ndarray
+    Lg: np.ndarray = None
+    gcols: np.ndarray = None
+    Ll: np.ndarray = None
+
+    def sum_sq(self):
+        """sum of r^2, per collection (Cs,)."""
+        return np.einsum("ci,cij,cj->c", self.g, self.mom, self.g)
+
+
+def plane_moments(ci, q):
+    """Per-collection (collections (Cs,), means (Cs, 3), central moments (Cs, 4, 4), counts (Cs,)).
+
+    ``ci`` sorted (n,), ``q`` (n, 3) board points in the calibration_child frame, metres.
+    """
+    if len(ci) == 0:
+        return np.zeros(0, int), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros(0)
+    cuts = np.flatnonzero(np.diff(ci)) + 1
+    starts, stops = np.r_[0, cuts], np.r_[cuts, len(ci)]
+    cols, means, moms, counts = ci[starts], [], [], stops - starts
+    for a, b in zip(starts, stops):
+        qm = q[a:b].mean(axis=0)
+        h = np.column_stack([q[a:b] - qm, np.ones(b - a)])
+        means.append(qm)
+        moms.append(h.T @ h)
+    return cols, np.array(means), np.array(moms), counts.astype(float)
+
+
+def _skew_batch(v):
+    K = np.zeros(v.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    return K - np.swapaxes(K, -1, -2)
+
+
+def moment_block(problem, s, G, jac):
+    """MomentBlock of sensor ``s`` given ``G`` (C, 4, 4) = calibration_child -> pattern."""
+    ci, qm = s.mom_ci, s.mom_mean
+    Gc = G[ci]
+    R, t = Gc[:, :3, :3], Gc[:, :3, 3]
+    nrm = R[:, 2, :]                                   # board normal, in the calibration_child frame
+    Xm = np.einsum("cij,cj->ci", R, qm) + t            # mean point in the pattern frame
+    g = np.column_stack([nrm, Xm[:, 2]]) / s.sigma
+    blk = MomentBlock(s, ci, g, s.mom, s.mom_n)
+    if not jac:
+        return blk
+    C = len(ci)
+    e3 = np.zeros((C, 3))
+    e3[:, 2] = 1.0
+    parts, cols = [], []
+    if not s.anchored:
+        La = np.zeros((C, 6, 4))
+        La[:, :3, :3] = -_skew_batch(nrm)
+        La[:, :3, 3] = -np.cross(nrm, qm)
+        La[:, 3:, 3] = nrm
+        parts.append(La)
+        cols.append(problem.layout.atomic[s.name])
+    Lp = np.zeros((C, 6, 4))
+    E = _skew_batch(e3)
+    Lp[:, :3, :3] = E @ R
+    Lp[:, :3, 3] = np.cross(e3, Xm)
+    Lp[:, 3:, 3] = -e3
+    if problem.pattern_fixed:
+        parts.append(Lp)
+        cols.append(problem.layout.pattern)
+    else:
+        blk.Ll = Lp / s.sigma
+    blk.Lg = np.concatenate(parts, axis=1) / s.sigma if parts else np.zeros((C, 0, 4))
+    blk.gcols = np.concatenate(cols) if cols else np.zeros(0, int)
+    return blk
+
+
+def accumulate(blk, Hgg, gg, Hgl, Hll, gl):
+    """Add a MomentBlock's exact contributions to the normal equations (in place)."""
+    A = blk.Lg @ blk.mom                               # (Cs, kg, 4)
+    if len(blk.gcols):
+        Hgg[np.ix_(blk.gcols, blk.gcols)] += np.einsum("cik,cjk->ij", A, blk.Lg)
+        gg[blk.gcols] += np.einsum("cik,ck->i", A, blk.g)
+    if blk.Ll is None:
+        return
+    B = blk.Ll @ blk.mom                               # (Cs, 6, 4)
+    if len(blk.gcols):
+        Hgl[blk.ci[:, None], blk.gcols[None, :]] += np.einsum("cik,cjk->cij", A, blk.Ll)
+    Hll[blk.ci] += np.einsum("cik,cjk->cij", B, blk.Ll)
+    gl[blk.ci] += np.einsum("cik,ck->ci", B, blk.g)
