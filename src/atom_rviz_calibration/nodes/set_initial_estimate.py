@@ -1,0 +1,314 @@
+"""set_initial_estimate node: place every sensor by hand (interactive markers), broadcast, save.
+
+Interfaces (SPEC §3):
+
+- interactive marker server ``set_initial_estimate``: a 6-DoF marker ``<sensor>`` per non-anchored
+  sensor in its ``parent_link`` frame; marker ``menu`` (entry 1 "Save sensors configuration",
+  entry 2 "Reset all sensors to initial configuration"); marker ``<sensor>_menu`` (entry 1
+  "Reset <sensor> to initial configuration").
+- services ``/set_initial_estimate/<sensor>/{get,set}_sensor_interactive_marker``.
+- TF: every atomic transform ``parent_link -> child_link`` on /tf at ``~rate`` Hz (default 20).
+  robot_state_publisher must not publish those joints: the launch files give it the description
+  with them made ``floating`` (``scripts/set_initial_estimate --floating-description``).
+
+Parameters: ``~config`` (config.yml), ``robot_description`` (used when the config's
+description file cannot be read), ``~output`` (save path; default next to the description,
+``<name>_initial_estimate.urdf[.xacro]``), ``~marker_scale`` (m, default 0.3), ``~rate`` (Hz).
+"""
+import math
+import os
+import sys
+import threading
+
+import numpy as np
+import rospy
+import tf2_ros
+from interactive_markers.interactive_marker_server import InteractiveMarkerServer
+from interactive_markers.menu_handler import MenuHandler
+from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback,
+                                    Marker)
+
+from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
+                                       SetSensorInteractiveMarker, SetSensorInteractiveMarkerResponse)
+
+from .. import initial_estimate as ie
+from ..errors import AtomError
+from ..transforms import trans_quat_from_matrix
+from ..urdf import Robot
+from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
+
+MENU_SAVE, MENU_RESET_ALL, MENU_RESET_ONE = 1, 2, 1
+
+
+def load_description(cfg_data, param_text=None):
+    """``(robot, source_text, expanded_urdf, path)`` from the config's description file or param.
+
+    ``source_text`` is the file as written (xacro or URDF) so that saving keeps it byte for byte.
+    """
+    path = cfg_data.get("description_path") or cfg_data.get("description_file")
+    if path and os.path.isfile(path):
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        robot = Robot.from_file(path)
+        expanded = text if not path.endswith(".xacro") else None
+        if expanded is None:
+            from ..urdf import expand_xacro
+            expanded = expand_xacro(path)
+        return robot, text, expanded, path
+    if param_text:
+        return Robot(param_text, source="robot_description"), param_text, param_text, None
+    raise ie.InitialEstimateError(f"robot description: config description_file '{path}' does not exist "
+                                  "and the robot_description parameter is not set")
+
+
+def frustum_marker(modality, scale, T_child_link):
+    """A LINE_LIST marker: camera frustum (rgb/depth) or axes, in the marker's (child) frame."""
+    from geometry_msgs.msg import Point
+    from std_msgs.msg import ColorRGBA
+    m = Marker(type=Marker.LINE_LIST)
+    m.scale.x = 0.01 * max(scale, 1e-3) / 0.3
+    m.pose.orientation.w = 1.0
+    R, t = T_child_link[:3, :3], T_child_link[:3, 3]
+    s = scale
+    if modality in ("rgb", "depth"):  # optical frame: z forward, x right, y down
+        c = [np.zeros(3)] + [np.array([x, y, 1.0]) * s * 0.6 for x, y in ((-.5, -.4), (.5, -.4), (.5, .4), (-.5, .4))]
+        segs = [(0, i) for i in range(1, 5)] + [(1, 2), (2, 3), (3, 4), (4, 1)]
+        pts = [(R @ c[a] + t, R @ c[b] + t) for a, b in segs]
+        cols = [(0.1, 0.8, 1.0)] * len(pts)
+    else:
+        pts = [(t, R @ (np.eye(3)[k] * s * 0.7) + t) for k in range(3)]
+        cols = [(1, 0, 0), (0, 1, 0), (0, 0, 1)]
+    for (a, b), col in zip(pts, cols):
+        m.points += [Point(*a), Point(*b)]
+        m.colors += [ColorRGBA(*col, 1.0)] * 2
+    return m
+
+
+class SetInitialEstimateNode:
+    """The node; see the module docstring."""
+
+    def __init__(self):
+        from ..config import load_config
+        self.lock = threading.RLock()
+        config_path = rospy.get_param("~config")
+        self.cfg = load_config(os.path.expanduser(config_path)).data
+        self.robot, self.text, self.expanded, self.description_path = load_description(
+            self.cfg, rospy.get_param("robot_description", None))
+        self.poses = ie.SensorPoses(self.robot, self.cfg["sensors"], self.cfg.get("anchored_sensor"))
+        default_out = ie.default_output_path(self.description_path) if self.description_path else \
+            os.path.join(os.path.expanduser("~"), ".ros", "initial_estimate.urdf")
+        self.output = os.path.expanduser(rospy.get_param("~output", "") or default_out)
+        self.scale = {s: float(rospy.get_param("~marker_scale", 0.3)) for s in self.poses.sensors}
+        self.visible = {s: True for s in self.poses.sensors}
+        self.rate = float(rospy.get_param("~rate", 20.0))
+        self.broadcaster = tf2_ros.TransformBroadcaster()
+        self.server = InteractiveMarkerServer("set_initial_estimate")
+        self._make_menus()
+        for s in self.poses.sensors:
+            self._insert_sensor(s)
+        self._apply()
+        self.services = []
+        for s in self.poses.sensors:
+            self.services.append(rospy.Service(f"~{s}/get_sensor_interactive_marker", GetSensorInteractiveMarker,
+                                               lambda req, s=s: self.on_get(s)))
+            self.services.append(rospy.Service(f"~{s}/set_sensor_interactive_marker", SetSensorInteractiveMarker,
+                                               lambda req, s=s: self.on_set(s, req)))
+        # the server silently drops feedback for unknown markers: say so
+        self._fb_sub = rospy.Subscriber("set_initial_estimate/feedback", InteractiveMarkerFeedback,
+                                        self._check_feedback, queue_size=50)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / max(self.rate, 1.0)), self.broadcast)
+        anchored = self.cfg.get("anchored_sensor")
+        rospy.loginfo("set_initial_estimate: markers for %s%s; saving to %s", ", ".join(self.poses.sensors),
+                      f" (anchored sensor '{anchored}' has none)" if anchored else "", self.output)
+
+    # ------------------------------------------------------------------------------ markers
+    def _make_menus(self):
+        self.main_menu = MenuHandler()
+        save = self.main_menu.insert("Save sensors configuration", callback=self.on_save)
+        reset_all = self.main_menu.insert("Reset all sensors to initial configuration", callback=self.on_reset_all)
+        assert (save, reset_all) == (MENU_SAVE, MENU_RESET_ALL), (save, reset_all)
+        m = InteractiveMarker(name="menu", scale=0.3, description="sensors menu")
+        m.header.frame_id = self.cfg.get("world_link") or self.robot.links[0]
+        m.pose.orientation.w = 1.0
+        m.controls.append(self._menu_control(Marker.SPHERE, (0.9, 0.6, 0.1)))
+        self.server.insert(m)
+        self.main_menu.apply(self.server, "menu")
+        self.sensor_menus = {}
+        for s in self.poses.sensors:
+            h = MenuHandler()
+            entry = h.insert(f"Reset {s} to initial configuration", callback=lambda fb, s=s: self.on_reset(s))
+            assert entry == MENU_RESET_ONE, entry
+            self.sensor_menus[s] = h
+
+    @staticmethod
+    def _menu_control(shape, colour, size=0.08):
+        c = InteractiveMarkerControl(interaction_mode=InteractiveMarkerControl.MENU, always_visible=True)
+        mk = Marker(type=shape)
+        mk.scale.x = mk.scale.y = mk.scale.z = size
+        mk.color.r, mk.color.g, mk.color.b, mk.color.a = (*colour, 0.9)
+        mk.pose.orientation.w = 1.0
+        c.markers.append(mk)
+        return c
+
+    def _insert_sensor(self, s):
+        j = self.poses.joints[s]
+        t, q = trans_quat_from_matrix(self.poses.pose(s))
+        m = InteractiveMarker(name=s, scale=self.scale[s], description=s)
+        m.header.frame_id = j.parent
+        trans_quat_to_pose(m.pose, t, q)
+        shape = InteractiveMarkerControl(interaction_mode=InteractiveMarkerControl.NONE, always_visible=True)
+        shape.markers.append(frustum_marker(j.modality, self.scale[s], self.robot.fk(j.child, j.link)))
+        m.controls.append(shape)
+        for axis, (w, x, y, z) in (("x", (1, 1, 0, 0)), ("y", (1, 0, 1, 0)), ("z", (1, 0, 0, 1))):
+            for mode, prefix in ((InteractiveMarkerControl.ROTATE_AXIS, "rotate_"),
+                                 (InteractiveMarkerControl.MOVE_AXIS, "move_")):
+                c = InteractiveMarkerControl(name=prefix + axis, interaction_mode=mode)
+                c.orientation.w, c.orientation.x, c.orientation.y, c.orientation.z = w, x, y, z
+                n = math.sqrt(w * w + x * x + y * y + z * z)
+                c.orientation.w, c.orientation.x, c.orientation.y, c.orientation.z = w / n, x / n, y / n, z / n
+                m.controls.append(c)
+        self.server.insert(m, self.on_feedback)
+        menu = InteractiveMarker(name=f"{s}_menu", scale=self.scale[s] * 0.5, description=f"{s} menu")
+        menu.header.frame_id = j.child
+        menu.pose.orientation.w = 1.0
+        menu.pose.position.z = 0.6 * self.scale[s]
+        menu.controls.append(self._menu_control(Marker.CUBE, (0.2, 0.8, 0.2), 0.05 * self.scale[s] / 0.3))
+        self.server.insert(menu)
+        self.sensor_menus[s].apply(self.server, f"{s}_menu")
+
+    def _apply(self):
+        """applyChanges, then let every client talk to the (re)inserted markers at once.
+
+        The Python server rejects feedback from any client for 1 s after a marker is created
+        (its "conflicting clients" guard starts from the creation time), which would drop the
+        panel's nudges right after a Show or a Scale change.
+        """
+        self.server.applyChanges()
+        with self.server.mutex:
+            for ctx in self.server.marker_contexts.values():
+                if not ctx.last_client_id:
+                    ctx.last_feedback = rospy.Time(0)
+
+    def _refresh(self, sensors=None):
+        """Push the current poses of ``sensors`` (all) to the marker server."""
+        for s in sensors or self.poses.sensors:
+            if self.visible[s]:
+                t, q = trans_quat_from_matrix(self.poses.pose(s))
+                pose = trans_quat_to_pose(InteractiveMarker().pose, t, q)
+                self.server.setPose(s, pose)
+        self.server.applyChanges()
+
+    # ------------------------------------------------------------------------------ feedback
+    def _check_feedback(self, fb):
+        known = set(self.poses.sensors) | {f"{s}_menu" for s in self.poses.sensors} | {"menu"}
+        if fb.marker_name in self.poses.joints and not self.visible[fb.marker_name]:
+            self.on_feedback(fb)  # hidden markers are erased from the server; the panel may still nudge
+        elif fb.marker_name not in known:
+            rospy.logwarn("set_initial_estimate: ignoring feedback for unknown marker '%s' (markers: %s)",
+                          fb.marker_name, ", ".join(sorted(known)))
+
+    def on_feedback(self, fb):
+        if fb.event_type != InteractiveMarkerFeedback.POSE_UPDATE:
+            return
+        with self.lock:
+            trans, quat = pose_to_trans_quat(fb.pose)
+            try:
+                self.poses.set_pose_values(fb.marker_name, trans, quat, fb.header.frame_id)
+            except AtomError as exc:
+                rospy.logwarn("set_initial_estimate: ignoring pose update: %s", exc)
+                self._refresh([fb.marker_name] if fb.marker_name in self.poses.joints else None)
+                return
+        self.broadcast()
+
+    def on_save(self, fb=None):
+        with self.lock:
+            try:
+                path = ie.save_initial_estimate(self.poses, self.text, self.output, self.expanded,
+                                                source=self.description_path or "robot_description")
+            except AtomError as exc:
+                rospy.logerr("set_initial_estimate: not saved: %s", exc)
+                return False, str(exc)
+            self.poses.mark_saved()
+            self.last_saved = path
+        rospy.loginfo("set_initial_estimate: saved the initial estimate of %s to %s",
+                      ", ".join(self.poses.sensors), path)
+        return True, path
+
+    def on_reset_all(self, fb=None):
+        with self.lock:
+            self.poses.reset_all()
+            self._refresh()
+        rospy.loginfo("set_initial_estimate: all sensors reset to their last saved poses")
+        self.broadcast()
+
+    def on_reset(self, s):
+        with self.lock:
+            self.poses.reset(s)
+            self._refresh([s])
+        rospy.loginfo("set_initial_estimate: %s reset to its last saved pose", s)
+        self.broadcast()
+
+    # ------------------------------------------------------------------------------ services
+    def on_get(self, s):
+        with self.lock:
+            return GetSensorInteractiveMarkerResponse(visible=self.visible[s], scale=self.scale[s])
+
+    def on_set(self, s, req):
+        scale = float(req.scale)
+        if not math.isfinite(scale) or scale <= 0:
+            return SetSensorInteractiveMarkerResponse(
+                success=False, message=f"scale must be a finite number > 0 (metres), got {req.scale}")
+        with self.lock:
+            self.visible[s], self.scale[s] = bool(req.visible), scale
+            self.server.erase(s)
+            self.server.erase(f"{s}_menu")
+            if req.visible:
+                self._insert_sensor(s)
+            self._apply()
+        return SetSensorInteractiveMarkerResponse(
+            success=True, message=f"{s}: marker {'shown' if req.visible else 'hidden'}, scale {scale:g}")
+
+    # ------------------------------------------------------------------------------ TF
+    def broadcast(self, event=None):
+        with self.lock:
+            now = rospy.Time.now()
+            msgs = [trans_quat_to_transform(p, c, t, q, now) for p, c, t, q in self.poses.transforms()]
+        if msgs and not rospy.is_shutdown():
+            try:
+                self.broadcaster.sendTransform(msgs)
+            except rospy.ROSException:
+                pass  # shutting down
+
+
+def print_description(argv, floating):
+    """``--[floating-]description CONFIG``: print the config's (expanded) robot description.
+
+    With ``floating`` the atomic joints of the non-anchored sensors are made floating, for the
+    robot_state_publisher that runs next to this node.
+    """
+    from ..config import load_config
+    cfg = load_config(os.path.expanduser(argv[0])).data
+    robot, _, expanded, _ = load_description(cfg)
+    if floating:
+        poses = ie.SensorPoses(robot, cfg["sensors"], cfg.get("anchored_sensor"))
+        expanded = ie.floating_description(expanded, [j.joint for j in poses.joints.values()])
+    sys.stdout.write(expanded)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in ("--description", "--floating-description"):
+        try:
+            print_description(argv[1:], floating=argv[0] == "--floating-description")
+        except (AtomError, IndexError) as exc:
+            sys.stderr.write(f"set_initial_estimate {argv[0]} CONFIG: {exc}\n")
+            return 1
+        return 0
+    rospy.init_node("set_initial_estimate", argv=sys.argv)
+    try:
+        SetInitialEstimateNode()
+    except AtomError as exc:
+        rospy.logfatal("set_initial_estimate: %s", exc)
+        return 1
+    rospy.spin()
+    return 0
