@@ -45,9 +45,18 @@ fi
 # ROS needs Debian's python first (the default python3 may be a pyenv that cannot see ROS).
 export PATH="$ATOM_VENV/bin:/usr/bin:$PATH"
 
-# 3. The catkin workspace, out of tree: .build/ws/src/atom_rviz_calibration -> the repository.
-mkdir -p "$ATOM_WS/src"
-ln -sfn "$ATOM_ROOT" "$ATOM_WS/src/atom_rviz_calibration"
+# 3. The catkin workspace, out of tree. Its package folder holds one symlink per top-level entry
+#    of the repository except .build and .git (a symlink to the whole repository would contain
+#    .build itself, and rosrun/rospack, which follow links, would find everything twice).
+PKG_LINKS="$ATOM_WS/src/atom_rviz_calibration"
+[ -L "$PKG_LINKS" ] && rm -f "$PKG_LINKS"
+mkdir -p "$PKG_LINKS"
+find "$PKG_LINKS" -mindepth 1 -maxdepth 1 -type l ! -exec test -e {} \; -delete
+for entry in "$ATOM_ROOT"/* "$ATOM_ROOT"/.[!.]*; do
+  name=$(basename "$entry")
+  case "$name" in .build|.git|'.[!.]*'|'*') continue ;; esac
+  [ -e "$entry" ] && ln -sfn "$entry" "$PKG_LINKS/$name"
+done
 say "building the catkin workspace (catkin_make, $(nproc) jobs)"
 ( cd "$ATOM_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
     -j"$(nproc)" >"$ATOM_BUILD/build.log" 2>&1 ) || { tail -40 "$ATOM_BUILD/build.log"; say "build failed (full log: $ATOM_BUILD/build.log)"; exit 1; }
