@@ -27,7 +27,7 @@ from ..fileio import atomic_write_bytes
 from ..labelling.camera import MIN_CHARUCO_CORNERS, detect_corners
 from ..labelling.lidar2d import label_scan
 from ..labelling.lidar3d import label_cloud
-from ..transforms import trans_quat_from_matrix
+from ..transforms import rotation_angle, trans_quat_from_matrix
 from . import robot
 from .config import CONFIG_FILE, MODALITIES, MSG_TYPES, TOPICS, demo_config
 from .lidar import LIDAR2D
@@ -147,7 +147,7 @@ def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise
         sensors[s] = {"joint": joint, "parent": j.parent, "child": j.child, "true": _pose_json(j.origin),
                       "nominal": _pose_json(sim.nominal.joints[joint].origin), "offset": _pose_json(off),
                       "offset_translation_m": float(np.linalg.norm(off[:3, 3])),
-                      "offset_rotation_deg": float(np.degrees(np.arccos(np.clip((np.trace(off[:3, :3]) - 1) / 2, -1, 1))))}
+                      "offset_rotation_deg": float(np.degrees(rotation_angle(off)))}
     return {"seed": seed, "labels": labels, "image_noise_px": image_noise, "range_noise_m": range_noise,
             "pixel_intensity_noise": pixel_noise, "pattern": "pattern_1", "pattern_type": sim.pattern.type,
             "true_urdf": "true.urdf", "nominal_urdf": "nominal.urdf", "sensors": sensors,
