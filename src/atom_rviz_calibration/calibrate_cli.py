@@ -143,6 +143,8 @@ class RosProgress:
         m.sensor_units = [rec["units"][n] for n in names]
         m.status, m.message = rec["status"], rec.get("message", "")
         self.pub.publish(m)
+        if m.status in ("converged", "stopped", "failed"):
+            self.rospy.sleep(0.3)  # let the last (latched) message reach subscribers before exiting
 
 
 def make_progress(args):
@@ -212,8 +214,9 @@ def run(args, progress=None, stop=None):
     res = report.results_dict(problem, result, blocks, transform_sigmas(problem, cov), truth, outputs,
                               extra={"residual_variance_factor": sigma2})
     last = result.history[-1] if result.history else {}
-    _final(progress, result.status, result.message, result.iterations, last.get("total_error", 0.0),
-           last.get("sensor_rms"), last.get("units"), result.elapsed)
+    if last.get("status") != result.status:  # e.g. stopped: the last record said "running"
+        _final(progress, result.status, result.message, result.iterations, last.get("total_error", 0.0),
+               last.get("sensor_rms"), last.get("units"), result.elapsed)
     return code, res
 
 

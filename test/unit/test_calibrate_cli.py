@@ -149,7 +149,7 @@ def test_output_xacro_changes_only_the_atomic_joint_origins(synth):
 
 def test_output_json_has_the_optimised_transforms(synth, monkeypatch):
     written = {}
-    monkeypatch.setattr(calibrate_cli, "write_dataset", lambda d, p: written.update(d=d, p=p))
+    monkeypatch.setattr(calibrate_cli, "write_dataset", lambda d, p, src=None: written.update(d=d, p=p))
     code, res = _run(synth, "-oj", str(synth["dir"] / "out.json"))
     assert code == 0 and written["p"].endswith("out.json")
     tf = written["d"]["collections"]["000"]["transforms"]["tripod_top-lidar3d"]
@@ -163,3 +163,53 @@ def test_main_prints_the_problem_and_exits_nonzero(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "does not exist" in err and "Traceback" not in err
     assert json.loads(rf.read_text())["status"] == "failed"
+
+
+def test_stop_request_keeps_the_best_iterate_and_writes_results(synth, tmp_path):
+    args = calibrate_cli.parse_args(["-json", str(synth["dir"] / "dataset.json"), "-nig", "0.1", "0.17", "-ss", "3"])
+    calls = {"n": 0}
+
+    def stop():  # SIGINT arrives after the first accepted step
+        calls["n"] += 1
+        return calls["n"] > 1
+    records = []
+    code, res = calibrate_cli.run(args, progress=records.append, stop=stop)
+    assert code == 130 and res["status"] == "stopped" and res["iterations"] == 1
+    assert records[0]["status"] == "starting" and records[-1]["status"] == "stopped"
+    assert records[-1]["total_error"] < records[0]["total_error"]
+    assert set(res["sensors"]) == {"world_camera", "hand_camera", "lidar3d", "lidar2d"}
+
+
+def test_optimize_intrinsics_recovers_a_wrong_focal_length(synth):
+    cams = [s for s, d in synth["dataset"]["sensors"].items() if d["modality"] == "rgb"]
+    true_fx = synth["dataset"]["sensors"]["hand_camera"]["camera_info"]["K"][0]
+    info = dict(synth["dataset"]["sensors"]["hand_camera"]["camera_info"])
+    info["K"] = list(info["K"])
+    info["K"][0] *= 1.01  # 1 % off
+    synth["dataset"]["sensors"]["hand_camera"]["camera_info"] = info
+    code, res = _run(synth)
+    rms_fixed = res["sensors"]["hand_camera"]["rms"]
+    code, res = _run(synth, "-oi")
+    assert code == 0 and cams
+    assert abs(res["sensors"]["hand_camera"]["intrinsics"][0] - true_fx) < 0.003 * true_fx
+    assert res["sensors"]["hand_camera"]["rms"] < 0.8 * rms_fixed
+
+
+def test_sample_residuals_keeps_a_fraction_of_the_lidar_points(synth):
+    _, full = _run(synth)
+    code, half = _run(synth, "-sr", "0.5", "-ss", "1")
+    assert code == 0
+    n_full, n_half = full["sensors"]["lidar3d"]["n_residuals"], half["sensors"]["lidar3d"]["n_residuals"]
+    assert 0.4 * n_full < n_half < 0.6 * n_full
+
+
+def test_visualisation_flags_are_accepted_and_said_unsupported(synth, capsys):
+    code, _ = _run(synth, "-rv", "-si", "-ipg", "-phased", "-ajf")
+    out = capsys.readouterr().out
+    assert code == 0 and all(f in out for f in ("-rv", "-si", "-ipg", "-phased", "-ajf"))
+
+
+def test_evaluate_cli_bad_input(tmp_path, capsys):
+    from atom_rviz_calibration import evaluate_cli
+    assert evaluate_cli.main(["-json", str(tmp_path / "nope.json")]) == 2
+    assert "does not exist" in capsys.readouterr().err

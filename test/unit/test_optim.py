@@ -155,3 +155,13 @@ def test_robust_loss_downweights_an_outlier_collection():
             assert outliers and {o["collection"] for o in outliers} == {"003"}
     assert errs["huber"][0] < 0.5 * errs["linear"][0]
     assert errs["huber"][0] < 0.003
+
+
+def test_atom_style_baseline_solves_the_same_problem():
+    from atom_rviz_calibration.optim.baseline import solve_atom_style
+    opts = Options(noisy_initial_guess=(0.02, 0.02), seed=2)
+    _, _, truth, pb = _problem(5, 8, opts, sensors=("world_camera", "hand_camera", "lidar3d"))
+    state, info = solve_atom_style(pb, initial_state(pb))
+    assert info["nfev"] > 1 and info["status"] > 0
+    et, _ = transform_error(state.A["hand_camera"], truth["sensors"]["hand_camera"])
+    assert et < 0.01

@@ -68,14 +68,14 @@ def solve_atom_style(problem, state0, ftol=1e-5, xtol=1e-5, gtol=1e-5, diff_step
     """Returns ``(State, info dict)`` with ``elapsed`` seconds, ``nfev``, ``status`` and ``message``."""
     t0 = time.monotonic()
     x0 = _x_from_state(problem, state0)
-    blocks0 = evaluate(problem, state0)
+    blocks0 = evaluate(problem, state0, moments=False)
     norm = {}
     for b in blocks0:  # ATOM: each modality normalised by its mean initial residual (in its units)
         norm.setdefault(b.sensor.modality, []).append(np.abs(b.r * b.sensor.sigma))
     norm = {m: max(float(np.mean(np.concatenate(v))), 1e-12) for m, v in norm.items()}
 
     def fun(x):
-        bl = evaluate(problem, _state_from_x(problem, x, state0))
+        bl = evaluate(problem, _state_from_x(problem, x, state0), moments=False)
         return np.concatenate([b.r * b.sensor.sigma / norm[b.sensor.modality] for b in bl])
 
     sp = _sparsity(problem, blocks0, len(x0))
