@@ -1,0 +1,318 @@
+"""collect_data node: label every sensor's stream and save synchronised collections (SPEC §3, §6).
+
+Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan), labels the
+latest message of each on a worker thread, publishes ``/collect_data/<sensor>/labelled``
+(images with the corners drawn; PointCloud2 of the board points, field ``label`` 1 = board,
+2 = limit point), serves ``/collect_data/{save_collection,delete_collection,get_dataset}`` and the
+interactive marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame).
+
+Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
+``~auto_save`` (bool), ``~still_time`` (s, default 2.0), ``~tf_timeout`` (s, default 0.5),
+``robot_description`` (when the config's description file cannot be read).
+"""
+import collections
+import os
+import threading
+
+import cv2
+import numpy as np
+import rospy
+import tf2_ros
+from interactive_markers.interactive_marker_server import InteractiveMarkerServer
+from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
+from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
+
+from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
+                                       GetDatasetResponse, SaveCollection, SaveCollectionResponse)
+
+from .. import collector as col
+from ..errors import AtomError
+from ..patterns import Pattern
+from . import ros_conversions as rc
+from .set_initial_estimate import load_description
+
+
+def observation(sensor, modality, msg, camera_info=None):
+    """A ROS message -> :class:`collector.Observation` (arrays only)."""
+    header = rc.header_to_dict(msg.header)
+    stamp = rc.stamp_to_sec(msg.header.stamp)
+    if modality in ("rgb", "depth"):
+        img = rc.image_to_numpy(msg)
+        enc = msg.encoding
+        if modality == "depth" and img.dtype == np.float32:  # PNG has no float: millimetres
+            img, enc = np.nan_to_num(img * 1000.0, nan=0.0, posinf=0.0).clip(0, 65535).astype(np.uint16), "16UC1"
+        elif img.ndim == 3 and img.shape[2] == 4:
+            img, enc = img[..., :3].copy(), "bgr8"
+        elif enc in ("rgb8",):
+            enc = "bgr8"
+        K = D = None
+        if camera_info is not None:
+            K = np.array(camera_info.K, dtype=float).reshape(3, 3)
+            D = np.array(camera_info.D, dtype=float)
+        return col.Observation(sensor, stamp, header, {"image": img, "encoding": enc, "K": K, "D": D})
+    if modality == "lidar3d":
+        arr = rc.cloud_to_numpy(msg)
+        fields = {n: np.array(arr[n]) for n in arr.dtype.names if arr.dtype[n].shape == ()}
+        for k in "xyz":
+            if k not in fields:
+                raise rc.ConversionError(f"PointCloud2 of {sensor} has no '{k}' field")
+        return col.Observation(sensor, stamp, header, {"fields": fields})
+    ranges, a0, da = rc.scan_to_numpy(msg)
+    return col.Observation(sensor, stamp, header, {"scan": rc.scan_to_dict(msg), "ranges": ranges,
+                                                   "angle_min": a0, "angle_increment": da,
+                                                   "range_max": float(msg.range_max)})
+
+
+def draw_corners(image, label):
+    """A bgr8 copy of ``image`` with the detected corners drawn (green) or a red 'not detected'."""
+    img = image if image.ndim == 3 else cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
+    img = np.ascontiguousarray(img[..., :3]).copy()
+    if label.get("detected"):
+        for p in label["idxs"]:
+            cv2.circle(img, (int(round(p["x"])), int(round(p["y"]))), 4, (0, 255, 0), 1, cv2.LINE_AA)
+    else:
+        cv2.putText(img, "pattern not detected", (10, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.8, (0, 0, 255), 2)
+    return img
+
+
+class SensorWorker(threading.Thread):
+    """Labels the newest message of one sensor; older unlabelled ones are dropped."""
+
+    def __init__(self, node, sensor):
+        super().__init__(daemon=True, name=f"label_{sensor}")
+        self.node, self.sensor = node, sensor
+        self.cond = threading.Condition()
+        self.pending = None
+        self.last_time = None
+        cfg = node.cfg["sensors"][sensor]
+        self.modality = cfg["modality"]
+        self.period = 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
+
+    def push(self, msg):
+        now = rospy.get_time()
+        if self.period and self.last_time is not None and 0 <= now - self.last_time < self.period:
+            return
+        self.last_time = now
+        with self.cond:
+            self.pending = msg
+            self.cond.notify()
+
+    def run(self):
+        while not rospy.is_shutdown():
+            with self.cond:
+                while self.pending is None and not rospy.is_shutdown():
+                    self.cond.wait(0.5)
+                msg, self.pending = self.pending, None
+            if msg is None:
+                continue
+            try:
+                obs = observation(self.sensor, self.modality, msg, self.node.camera_info.get(self.sensor))
+                item = self.node.collector.label(obs)
+            except (AtomError, ValueError, cv2.error) as exc:
+                rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {exc}")
+                continue
+            self.node.collector.update(item)
+            self.node.publish_labelled(item, msg)
+
+
+class CollectDataNode:
+    """The node; see the module docstring."""
+
+    def __init__(self):
+        from ..config import load_config
+        from ..dataset import DatasetStore
+        self.DatasetStore = DatasetStore
+        self.cfg = load_config(os.path.expanduser(rospy.get_param("~config"))).data
+        robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
+        world = self.cfg["world_link"]
+        sensors = self.cfg["sensors"]
+        self.output = os.path.expanduser(rospy.get_param("~output", "") or
+                                         os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
+        self.patterns = {n: Pattern(p, n) for n, p in self.cfg["calibration_patterns"].items()}
+        chains = {s: [(j.parent, j.child) for j in robot.chain(world, c["link"])] for s, c in sensors.items()}
+        extra = [(p["parent_link"], p["link"]) for p in self.cfg["calibration_patterns"].values()]
+        self.sensors_section = {s: {"_name": s, "modality": c["modality"], "parent": c["link"],
+                                    "calibration_parent": c["parent_link"], "calibration_child": c["child_link"],
+                                    "topic": c["topic_name"], "msg_type": col.MSG_TYPES[c["modality"]],
+                                    "chain": [{"key": f"{p}-{ch}", "parent": p, "child": ch} for p, ch in chains[s]]}
+                                for s, c in sensors.items()}
+        self.camera_info, self.camera_info_known = {}, set()
+        store = DatasetStore(self.output, self.cfg, self.sensors_section,
+                             {n: p.to_json() for n, p in self.patterns.items()})
+        max_d = self.cfg.get("max_duration_between_msgs")
+        self.collector = col.Collector(sensors, self.patterns, max_d, store, chains, extra)
+        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.5))
+        self.buffer = tf2_ros.Buffer(rospy.Duration(30.0))
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.joint_history = collections.deque(maxlen=400)
+        self._joint_lock = threading.Lock()
+        self.pubs, self.workers, self.subs = {}, {}, []
+        for s, c in sensors.items():
+            mtype = {"rgb": Image, "depth": Image, "lidar3d": PointCloud2, "lidar2d": LaserScan}[c["modality"]]
+            self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
+            self.workers[s] = SensorWorker(self, s)
+            self.workers[s].start()
+            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self.workers[s].push, queue_size=1,
+                                              buff_size=2 ** 24))
+            if c["modality"] in ("rgb", "depth"):
+                info = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
+                self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
+        self.subs.append(rospy.Subscriber("/joint_states", JointState, self._on_joints, queue_size=50))
+        self._make_seed_markers()
+        self.services = [rospy.Service("~save_collection", SaveCollection, self.on_save),
+                         rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
+                         rospy.Service("~get_dataset", GetDataset, self.on_get)]
+        self.auto_save = bool(rospy.get_param("~auto_save", False))
+        self.still = col.StillDetector(float(rospy.get_param("~still_time", 2.0)))
+        if self.auto_save:
+            self.auto_timer = rospy.Timer(rospy.Duration(0.2), self._auto_tick)
+        rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
+                      "= %s s; auto_save %s", len(sensors), ", ".join(sensors), self.output,
+                      len(store), max_d, self.auto_save)
+
+    # ------------------------------------------------------------------------------ inputs
+    def _on_info(self, msg, sensor):
+        self.camera_info[sensor] = msg
+
+    def _on_joints(self, msg):
+        with self._joint_lock:
+            self.joint_history.append((rc.stamp_to_sec(msg.header.stamp), dict(zip(msg.name, msg.position))))
+
+    def joints_at(self, stamp):
+        """``{joint: {"position"}}`` from the /joint_states message nearest ``stamp`` (s)."""
+        with self._joint_lock:
+            if not self.joint_history:
+                return {}
+            _, pos = min(self.joint_history, key=lambda e: abs(e[0] - stamp))
+        return {n: {"position": float(p)} for n, p in pos.items()}
+
+    def lookup(self, parent, child, stamp):
+        tfm = self.buffer.lookup_transform(parent, child, rospy.Time.from_sec(stamp),
+                                           rospy.Duration(self.tf_timeout))
+        return rc.transform_to_trans_quat(tfm)
+
+    # ------------------------------------------------------------------------------ seeds
+    def _make_seed_markers(self):
+        self.seed_server = InteractiveMarkerServer("data_labeler")
+        self._seed_shown = {}
+        for s in self.collector.seeds:
+            m = InteractiveMarker(name=s, scale=0.4, description=f"{s} seed")
+            m.header.frame_id = self.cfg["sensors"][s]["link"]
+            rc.trans_quat_to_pose(m.pose, self.collector.seeds[s], [0, 0, 0, 1])
+            ball = InteractiveMarkerControl(interaction_mode=InteractiveMarkerControl.MOVE_3D, always_visible=True)
+            mk = Marker(type=Marker.SPHERE)
+            mk.scale.x = mk.scale.y = mk.scale.z = 0.1
+            mk.color.r, mk.color.g, mk.color.b, mk.color.a = 1.0, 0.2, 0.8, 0.9
+            mk.pose.orientation.w = 1.0
+            ball.markers.append(mk)
+            m.controls.append(ball)
+            for name, (w, x, y, z) in (("x", (1, 1, 0, 0)), ("y", (1, 0, 0, 1)), ("z", (1, 0, 1, 0))):
+                c = InteractiveMarkerControl(name="move_" + name, interaction_mode=InteractiveMarkerControl.MOVE_AXIS)
+                n = np.sqrt(2.0)
+                c.orientation.w, c.orientation.x, c.orientation.y, c.orientation.z = w / n, x / n, y / n, z / n
+                m.controls.append(c)
+            self.seed_server.insert(m, self._on_seed)
+            self._seed_shown[s] = self.collector.seeds[s].copy()
+        self.seed_server.applyChanges()
+
+    def _on_seed(self, fb):
+        if fb.event_type != InteractiveMarkerFeedback.POSE_UPDATE:
+            return
+        p = fb.pose.position
+        try:
+            self.collector.set_seed(fb.marker_name, [p.x, p.y, p.z])
+        except AtomError as exc:
+            rospy.logwarn("collect_data: ignoring seed update: %s", exc)
+            return
+        self._seed_shown[fb.marker_name] = self.collector.seeds[fb.marker_name].copy()
+
+    def _follow_seed(self, sensor):
+        seed = self.collector.seeds.get(sensor)
+        if seed is None or np.linalg.norm(seed - self._seed_shown[sensor]) < 0.01:
+            return
+        self._seed_shown[sensor] = seed.copy()
+        pose = rc.trans_quat_to_pose(InteractiveMarker().pose, seed, [0, 0, 0, 1])
+        self.seed_server.setPose(sensor, pose)
+        self.seed_server.applyChanges()
+
+    # ------------------------------------------------------------------------------ output
+    def publish_labelled(self, item, msg):
+        s = item.obs.sensor
+        label = next(iter(item.labels.values()))
+        modality = self.cfg["sensors"][s]["modality"]
+        if modality in ("rgb", "depth"):
+            if self.pubs[s].get_num_connections() and modality == "rgb":
+                self.pubs[s].publish(rc.numpy_to_image(draw_corners(item.obs.payload["image"], label),
+                                                       "bgr8", msg.header))
+            return
+        self._follow_seed(s)
+        if not self.pubs[s].get_num_connections():
+            return
+        idxs = np.asarray(label.get("idxs", []), dtype=int)
+        kind = np.ones(len(idxs), dtype=np.float32)
+        kind[np.isin(idxs, label.get("idxs_limit_points", []))] = 2.0
+        if modality == "lidar3d":
+            pts = col.lidar_points(item.obs.payload["fields"])[idxs] if len(idxs) else np.zeros((0, 3))
+        else:
+            p = item.obs.payload
+            ang = p["angle_min"] + p["angle_increment"] * idxs
+            r = p["ranges"][idxs]
+            pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(idxs))])
+        self.pubs[s].publish(rc.numpy_to_cloud(pts, msg.header, {"label": kind}))
+
+    def _refresh_store(self):
+        """Re-open the store once camera intrinsics become known, so dataset.json describes them."""
+        new = {s for s in self.camera_info if s not in self.camera_info_known}
+        if not new:
+            return
+        for s in new:
+            self.sensors_section[s]["camera_info"] = rc.camera_info_to_dict(self.camera_info[s])
+            self.camera_info_known.add(s)
+        self.collector.store = self.DatasetStore(self.output, self.cfg, self.sensors_section,
+                                                 {n: p.to_json() for n, p in self.patterns.items()})
+
+    # ------------------------------------------------------------------------------ services
+    def save(self):
+        with self.collector.lock:
+            self._refresh_store()
+        latest = self.collector.latest()
+        ref = max((i.stamp for i in latest.values()), default=0.0)
+        ok, message = self.collector.save(self.lookup, self.joints_at(ref))
+        (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        return ok, message
+
+    def on_save(self, req):
+        try:
+            ok, message = self.save()
+        except AtomError as exc:  # never let a bad collection kill the service
+            ok, message = False, f"not saved: {exc}"
+        return SaveCollectionResponse(success=ok, message=message)
+
+    def on_delete(self, req):
+        ok, message = self.collector.delete(req.collection_name)
+        (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        return DeleteCollectionResponse(success=ok, message=message)
+
+    def on_get(self, req):
+        with self.collector.lock:
+            return GetDatasetResponse(success=True, dataset_json=self.collector.store.to_json())
+
+    def _auto_tick(self, event):
+        latest = self.collector.latest()
+        if len(latest) < len(self.cfg["sensors"]):
+            return
+        t = max(i.stamp for i in latest.values())
+        if self.still.update(t, col.signature(latest)):
+            ok, message = self.save()
+            rospy.loginfo("collect_data: auto save after %.1f s still: %s", self.still.still_time, message)
+
+
+def main(argv=None):
+    rospy.init_node("collect_data")
+    try:
+        CollectDataNode()
+    except AtomError as exc:
+        rospy.logfatal("collect_data: %s", exc)
+        return 1
+    rospy.spin()
+    return 0
