@@ -8,7 +8,8 @@ Node ``simulator`` (``rosrun atom_rviz_calibration simulator``) publishes
 - ``/lidar3d/points`` (PointCloud2: x y z intensity ring, ``~rate`` Hz);
 - ``/lidar2d/scan`` (LaserScan, 270 degrees, ``inf`` = no return, ``~rate`` Hz);
 
-all rendered from the TRUE description. It publishes no TF: robot_state_publisher with the
+all rendered from the TRUE description, and ``~pattern_marker`` (visualization_msgs/Marker: the
+board's true pose in ``world``, for RViz). It publishes no TF: robot_state_publisher with the
 nominal URDF does (set_initial_estimate may override the atomic joints), and the pattern is
 never on TF. Private parameters: ``seed`` (0), ``image_noise`` (intensity sigma, grey levels,
 2.0), ``range_noise`` (m, 0.01), ``n_stops`` (20), ``still_time`` (s, 3.0), ``move_time`` (s, 2.0),
@@ -33,6 +34,7 @@ import rospy
 from sensor_msgs.msg import CameraInfo, JointState, LaserScan
 from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import Marker
 
 from ..demo import robot
 from ..demo.lidar import LIDAR2D
@@ -91,6 +93,21 @@ def joint_state_msg(stream, t, stamp):
     return JointState(header=_header(stamp, ""), name=names, position=pos, velocity=[], effort=[])
 
 
+def pattern_marker(stream, t, stamp):
+    """The board where it truly is (a thin box in ``world``), for RViz; the pattern is not on TF."""
+    _, T_wp, _ = stream.state(t)
+    x0, x1, y0, y1 = stream.sim.pattern.extent
+    centre = T_wp[:3, :3] @ [(x0 + x1) / 2, (y0 + y1) / 2, 0.005] + T_wp[:3, 3]
+    m = Marker(header=_header(stamp, "world"), ns="simulator", id=0, type=Marker.CUBE, action=Marker.ADD)
+    quat = trans_quat_from_matrix(T_wp)[1]
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in centre)
+    m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = (float(v) for v in quat)
+    m.scale.x, m.scale.y, m.scale.z = x1 - x0, y1 - y0, 0.01
+    m.color.r = m.color.g = m.color.b = 0.9
+    m.color.a = 0.8
+    return m
+
+
 def write_ground_truth(stream, path):
     """Write the ground-truth JSON at ``path`` and the true URDF next to it; returns both paths."""
     path = os.path.abspath(os.path.expanduser(path))
@@ -131,7 +148,8 @@ def main():
     if gt_file:
         path, urdf = write_ground_truth(stream, gt_file)
         rospy.loginfo("simulator: ground truth in %s, true URDF %s", path, urdf)
-    pubs = {"/joint_states": rospy.Publisher("/joint_states", JointState, queue_size=10)}
+    pubs = {"/joint_states": rospy.Publisher("/joint_states", JointState, queue_size=10),
+            "marker": rospy.Publisher("~pattern_marker", Marker, queue_size=2)}
     for sensor in robot.SENSOR_FRAMES:
         for topic, msg in messages(stream, sensor, 0.0, rospy.Time(0)):
             pubs[topic] = rospy.Publisher(topic, type(msg), queue_size=2)
@@ -146,6 +164,7 @@ def main():
     while not rospy.is_shutdown():
         now = rospy.Time.now()
         pubs["/joint_states"].publish(joint_state_msg(stream, (now - t0).to_sec(), now))
+        pubs["marker"].publish(pattern_marker(stream, (now - t0).to_sec(), now))
         if time.monotonic() - last_log > 30.0:
             last_log = time.monotonic()
             rospy.logdebug("simulator frame times (ms): %s", {k: round(v * 1e3, 1) for k, v in stats.items()})
