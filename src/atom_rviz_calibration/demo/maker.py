@@ -25,6 +25,7 @@ import numpy as np
 from ..dataset import collection_key, save_dataset, write_image, write_pcd
 from ..fileio import atomic_write_bytes
 from ..labelling.camera import MIN_CHARUCO_CORNERS, detect_corners
+from ..labelling import lidar2d as lab2d, lidar3d as lab3d
 from ..labelling.lidar2d import label_scan
 from ..labelling.lidar3d import label_cloud
 from ..transforms import rotation_angle, trans_quat_from_matrix
@@ -99,8 +100,8 @@ def _lidar3d(sim, i, stop, labels, range_noise, rng, folder):
         lab = label_cloud(pts, cloud["ring"], seed, sim.pattern)
         label = {k: lab[k] for k in ("detected", "idxs", "idxs_limit_points")}
     else:
-        idxs = np.arange(len(pts))
-        ok = len(idxs) >= 10
+        idxs = np.arange(len(pts))  # the same acceptance rules as the labeller
+        ok = len(idxs) >= lab3d.MIN_POINTS and len(np.unique(cloud["ring"])) >= lab3d.MIN_RINGS
         az = np.arctan2(pts[:, 1], pts[:, 0])
         if ok:
             az = (az - np.arctan2(pts[:, 1].mean(), pts[:, 0].mean()) + np.pi) % (2 * np.pi) - np.pi
@@ -125,7 +126,7 @@ def _lidar2d(sim, i, stop, labels, range_noise, rng):
         label = {k: lab[k] for k in ("detected", "idxs", "idxs_limit_points")}
     else:
         idxs = np.flatnonzero(scan["on_board"])
-        ok = len(idxs) >= 5
+        ok = len(idxs) >= lab2d.MIN_POINTS
         label = {"detected": bool(ok), "idxs": [int(v) for v in idxs] if ok else [],
                  "idxs_limit_points": [int(idxs[0]), int(idxs[-1])] if ok else []}
     return data, label

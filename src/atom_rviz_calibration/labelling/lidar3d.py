@@ -1,7 +1,7 @@
 """3D LiDAR labelling: the board's points in a cloud, near a seed point that follows the board.
 
 Steps: points within ``radius`` of the seed; a seeded RANSAC plane whose samples come from the
-points closest to the seed (so the floor or a wall in the same sphere cannot win); the plane's
+points closest to the seed (within half the board's width, else the 30 nearest) (so the floor or a wall in the same sphere cannot win); the plane's
 inliers that are connected to the seed (link distance from the ring spacing at that range) and
 no larger than the board; per ring, the first and last board point in azimuth (limit points);
 the new seed is the board points' centroid. Pure Python; never imports rospy.
@@ -94,8 +94,8 @@ def label_cloud(points, rings, seed, pattern, radius=None, threshold=0.03, rng_s
     if len(near) < MIN_POINTS:
         return _none(seed)
     core = np.flatnonzero(dist[near] < 0.5 * min(x1 - x0, y1 - y0))
-    if len(core) < 3:
-        return _none(seed)
+    if len(core) < MIN_POINTS:  # seed off the hit part (e.g. only the board's edge is scanned)
+        core = np.argsort(dist[near])[:3 * MIN_POINTS]
     P = pts[near]
     best = _ransac(P, core, threshold, np.random.default_rng(rng_seed))
     if best is None:
