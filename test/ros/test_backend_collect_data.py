@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""rostest: collect_data against the live demo simulator.
+
+Ground truth: the simulator's stops are ``scenario(20, seed=0)``; the test waits until
+/joint_states equals one stop's joints (the arm stands still), so the board pose is known.
+Tolerances: saved corners RMS <= 0.1 px and max <= 0.25 px of the exact projection; a seed 5 cm off
+the true board centre must give a detected lidar3d board of >= 200 points.
+"""
+import json
+import os
+import sys
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import InteractiveMarkerFeedback
+
+from atom_rviz_calibration.demo.scenario import scenario
+from atom_rviz_calibration.demo.sim import DemoSim
+from atom_rviz_calibration.srv import DeleteCollection, GetDataset, SaveCollection
+
+SIM = DemoSim(0)
+STOPS = scenario(20, 0, SIM.pattern)
+
+
+def current_stop(timeout=30.0, settle=0.6):
+    """Index of the stop the arm stands at (waits for one); None on timeout."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        js = rospy.wait_for_message("/joint_states", JointState, timeout=5)
+        pos = dict(zip(js.name, js.position))
+        for i, st in enumerate(STOPS):
+            if all(abs(pos.get(n, 1e9) - v) < 1e-6 for n, v in st.joints.items()):
+                time.sleep(settle)  # let every sensor publish a frame of this stop
+                return i
+        time.sleep(0.1)
+    return None
+
+
+class TestCollectData(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_backend_collect_data")
+        for s in ("save_collection", "delete_collection", "get_dataset"):
+            rospy.wait_for_service("/collect_data/" + s, timeout=90)
+        cls.save = rospy.ServiceProxy("/collect_data/save_collection", SaveCollection)
+        cls.delete = rospy.ServiceProxy("/collect_data/delete_collection", DeleteCollection)
+        cls.get = rospy.ServiceProxy("/collect_data/get_dataset", GetDataset)
+        cls.seed_pub = rospy.Publisher("/data_labeler/feedback", InteractiveMarkerFeedback, queue_size=5)
+        deadline = time.time() + 20
+        while cls.seed_pub.get_num_connections() == 0 and time.time() < deadline:
+            time.sleep(0.1)
+
+    def dataset(self):
+        r = self.get()
+        self.assertTrue(r.success)
+        return json.loads(r.dataset_json)
+
+    def place_seed(self, sensor, xyz):
+        fb = InteractiveMarkerFeedback(client_id="/rviz/atom_panel", marker_name=sensor,
+                                       event_type=InteractiveMarkerFeedback.POSE_UPDATE)
+        fb.header.frame_id = sensor if sensor == "lidar3d" else "lidar2d_link"
+        fb.pose.position.x, fb.pose.position.y, fb.pose.position.z = (float(v) for v in xyz)
+        fb.pose.orientation.w = 1.0
+        self.seed_pub.publish(fb)
+
+    def save_at_stop(self):
+        """Seed the LiDARs at this stop's board (5 cm off) and save; (stop, response)."""
+        # wait for the start of a still period, so the whole save happens within it
+        while True:
+            k = current_stop()
+            self.assertIsNotNone(k, "the simulator's arm never stood at a stop")
+            st = STOPS[k]
+            centre = SIM.board_centre("lidar3d", st.joints, st.T_world_pattern)
+            for _ in range(5):  # as a panel spin box does: a few updates, then labelled frames with the seed
+                self.place_seed("lidar3d", centre + np.array([0.05, -0.03, 0.02]))
+                time.sleep(0.25)
+            if current_stop(timeout=2.0, settle=0.0) == k:
+                return k, self.save()
+
+    def test_1_save_labels_match_truth(self):
+        k, r = self.save_at_stop()
+        self.assertTrue(r.success, r.message)
+        self.assertRegex(r.message, r"^saved collection \d{3} \(hand_camera: (\d+ corners|not detected), "
+                                    r"world_camera: .*lidar3d: .*lidar2d: .*\)$")
+        d = self.dataset()
+        key = sorted(d["collections"])[-1]
+        c = d["collections"][key]
+        st = STOPS[k]
+        n_cam = 0
+        for s in ("hand_camera", "world_camera"):
+            lab = c["labels"]["pattern_1"][s]
+            if not lab["detected"]:
+                continue
+            uv, _ = SIM.exact_corners(s, st.joints, st.T_world_pattern)
+            err = np.array([np.hypot(p["x"] - uv[p["id"], 0], p["y"] - uv[p["id"], 1]) for p in lab["idxs"]])
+            self.assertLessEqual(np.sqrt(np.mean(err ** 2)), 0.1, s)
+            self.assertLessEqual(err.max(), 0.25, s)
+            n_cam += 1
+        self.assertGreaterEqual(n_cam, 1, r.message)
+        lidar = c["labels"]["pattern_1"]["lidar3d"]
+        self.assertTrue(lidar["detected"], r.message)
+        self.assertGreaterEqual(len(lidar["idxs"]), 200)
+        folder = rospy.get_param("~output")
+        self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["hand_camera"]["data_file"])))
+        self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["lidar3d"]["data_file"])))
+        self.assertIn("tripod_top-lidar3d_base_link", c["transforms"])
+        self.assertIn("shoulder_pan_joint", c["joints"])
+
+    def test_2_delete_001(self):
+        while len(self.dataset()["collections"]) < 2:
+            r = self.save()
+            self.assertTrue(r.success, r.message)
+        self.assertIn("001", self.dataset()["collections"])
+        r = self.delete("001")
+        self.assertTrue(r.success, r.message)
+        self.assertNotIn("001", self.dataset()["collections"])
+        r = self.delete("001")
+        self.assertFalse(r.success)
+        self.assertIn("does not exist", r.message)
+
+    def test_3_concurrent_saves_never_corrupt(self):
+        before = set(self.dataset()["collections"])
+        results = []
+
+        def call():
+            proxy = rospy.ServiceProxy("/collect_data/save_collection", SaveCollection)
+            results.append(proxy())
+        threads = [threading.Thread(target=call) for _ in range(6)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        ok = [r for r in results if r.success]
+        for r in results:
+            self.assertTrue(r.success or r.message.startswith("not saved:"), r.message)
+        after = self.dataset()["collections"]
+        self.assertEqual(len(after), len(before) + len(ok))
+        with open(os.path.join(rospy.get_param("~output"), "dataset.json")) as f:
+            on_disk = json.load(f)
+        self.assertEqual(set(on_disk["collections"]), set(after))
+
+    def test_4_missing_topic_gives_the_reason(self):
+        rospy.wait_for_service("/missing/collect_data/save_collection", timeout=30)
+        r = rospy.ServiceProxy("/missing/collect_data/save_collection", SaveCollection)()
+        self.assertFalse(r.success)
+        self.assertIn("no message yet on /lidar3d/points_nobody_publishes (sensor lidar3d)", r.message)
+
+    def test_5_bad_seed_feedback_is_ignored(self):
+        self.place_seed("lidar3d", [float("nan"), 0.0, 0.0])
+        fb = InteractiveMarkerFeedback(client_id="/rviz/atom_panel", marker_name="no_such_lidar",
+                                       event_type=InteractiveMarkerFeedback.POSE_UPDATE)
+        fb.pose.orientation.w = 1.0
+        self.seed_pub.publish(fb)
+        time.sleep(1.0)
+        r = self.get()  # the node still answers
+        self.assertTrue(r.success)
+        k, r = self.save_at_stop()  # and the seed still works
+        self.assertTrue(r.success, r.message)
+        key = r.message.split()[2]
+        self.assertTrue(self.dataset()["collections"][key]["labels"]["pattern_1"]["lidar3d"]["detected"], r.message)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("atom_rviz_calibration", "backend_collect_data", TestCollectData, sys.argv)
