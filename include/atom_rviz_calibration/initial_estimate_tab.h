@@ -131,6 +131,7 @@ private:
   QElapsedTimer since_publish_;
   QString status_;
   bool status_error_ = false;
+  bool hint_shown_ = false;  // the status shows a state hint (not running / waiting) to replace when it clears
   bool ros_ready_ = false;
 };
 

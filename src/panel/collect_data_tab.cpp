@@ -235,6 +235,8 @@ void CollectDataTab::showDataset()
     if (tree->topLevelItem(i)->isExpanded())
       expanded.insert(tree->topLevelItem(i)->data(0, Qt::UserRole).toString());
   const QString keep = selected_;
+  const bool first_fill = tree->topLevelItemCount() == 0;
+  const int had = tree->topLevelItemCount();
   const bool many_patterns = dataset_.patterns.size() > 1;
 
   const QSignalBlocker block(tree);
@@ -265,6 +267,9 @@ void CollectDataTab::showDataset()
     if (c.name == keep)
       to_select = top;
   }
+  // Open the newest collection when the tree first fills or grew (a save): what was just labelled.
+  if ((first_fill || tree->topLevelItemCount() > had) && tree->topLevelItemCount() > 0)
+    tree->topLevelItem(tree->topLevelItemCount() - 1)->setExpanded(true);
   tree->setUpdatesEnabled(true);
   selected_.clear();
   if (to_select)

@@ -122,6 +122,8 @@ void ConfigurationTab::load(const rviz::Config& config)
     ui_->subTabs->setCurrentIndex(sub_tab);
   if (config.mapGetString("Config File", &path) && !path.isEmpty())
     QTimer::singleShot(0, this, [this, path]() { loadFile(path); });
+  else if (!package_.isEmpty())
+    QTimer::singleShot(0, this, &ConfigurationTab::onLoadClicked);
 }
 
 void ConfigurationTab::loadPath(const QString& path)

@@ -466,6 +466,11 @@ void InitialEstimateTab::updateEnabled()
     hint = QStringLiteral("Waiting for the marker pose of %1 from %2…").arg(selected_, kNode);
   if (!hint.isEmpty())
     setStatus(hint, backend_->known() && !up);
+  else if (hint_shown_)
+    setStatus(row && row->pose_known && !row->anchored
+                  ? QStringLiteral("%1 follows its marker: drag it in the 3D view or nudge it here.").arg(selected_)
+                  : QStringLiteral("%1 is running.").arg(kNode));
+  hint_shown_ = !hint.isEmpty();
 }
 
 void InitialEstimateTab::setStatus(const QString& text, bool error)

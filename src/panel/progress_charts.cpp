@@ -62,13 +62,14 @@ ProgressCharts::ProgressCharts(QWidget* parent) : QWidget(parent)
   layout->setContentsMargins(0, 0, 0, 0);
   layout->setSpacing(2);
 
-  QChart* total = makeChart("Total error");
+  QChart* total = makeChart("Total error per iteration");
   total->legend()->hide();
   total_series_ = new QLineSeries;
   total_series_->setName("total error");
   total->addSeries(total_series_);
-  total_x_ = styledAxis(new QValueAxis, "iteration");
+  total_x_ = styledAxis(new QValueAxis, QString());
   total_x_->setLabelFormat("%d");
+  total_x_->setTickCount(6);
   total_y_ = styledAxis(new QLogValueAxis, "Σ r²");
   total_y_->setLabelFormat("%.3g");
   total->addAxis(total_x_, Qt::AlignBottom);
@@ -77,11 +78,12 @@ ProgressCharts::ProgressCharts(QWidget* parent) : QWidget(parent)
   total_series_->attachAxis(total_y_);
   total_view_ = new QChartView(total, this);
   total_view_->setRenderHint(QPainter::Antialiasing);
-  total_view_->setMinimumHeight(120);
+  total_view_->setMinimumHeight(110);
 
-  QChart* sensors = makeChart("Per-sensor RMS residual");
-  sensor_x_ = styledAxis(new QValueAxis, "iteration");
+  QChart* sensors = makeChart("Per-sensor RMS residual per iteration");
+  sensor_x_ = styledAxis(new QValueAxis, QString());  // the titles say "per iteration": room for labels
   sensor_x_->setLabelFormat("%d");
+  sensor_x_->setTickCount(6);
   px_axis_ = styledAxis(new QLogValueAxis, "px");
   px_axis_->setLabelFormat("%.3g");
   m_axis_ = styledAxis(new QLogValueAxis, "m");
@@ -136,7 +138,7 @@ void ProgressCharts::addIteration(int iteration, double total_error, const QStri
                                   const QVector<double>& rms, const QStringList& units)
 {
   max_iteration_ = std::max(max_iteration_, iteration);
-  const int x_max = std::max(10, max_iteration_);
+  const int x_max = std::max(10, (max_iteration_ + 4) / 5 * 5);  // round up to a multiple of 5
   total_x_->setRange(0, x_max);
   sensor_x_->setRange(0, x_max);
   if (total_error > 0 && std::isfinite(total_error))

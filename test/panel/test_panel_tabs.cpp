@@ -548,11 +548,11 @@ TEST(CollectDataTab, GuiThreadStallDuringSaveCollection)
   }
   std::string table = "\nGUI-thread stall during Save Collection (5 ms heartbeat)\n";
   char line[512];
-  std::snprintf(line, sizeof(line), "%-62s %12s %15s  %s\n", "scenario", "max gap ms", "round trip ms", "outcome");
+  std::snprintf(line, sizeof(line), "%-68s %12s %15s  %s\n", "scenario", "max gap ms", "round trip ms", "outcome");
   table += line;
   for (const Row& r : rows)
   {
-    std::snprintf(line, sizeof(line), "%-62s %12lld %15lld  %s\n", r.scenario.c_str(), static_cast<long long>(r.max_gap_ms),
+    std::snprintf(line, sizeof(line), "%-68s %12lld %15lld  %s\n", r.scenario.c_str(), static_cast<long long>(r.max_gap_ms),
                   static_cast<long long>(r.round_trip_ms), r.outcome.substr(0, 80).c_str());
     table += line;
   }

@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Stand-in back ends for the panel screenshot test: just enough of set_initial_estimate,
+collect_data (+ data_labeler markers) and calibrate's progress topic for every tab to show
+content. Not a test of the real nodes (their own tests do that)."""
+import json
+import math
+
+import rospy
+from visualization_msgs.msg import InteractiveMarkerPose, InteractiveMarkerUpdate
+
+from atom_rviz_calibration.msg import OptimizationProgress
+from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset, GetDatasetResponse,
+                                       GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
+                                       SaveCollection, SaveCollectionResponse, SetSensorInteractiveMarker,
+                                       SetSensorInteractiveMarkerResponse)
+
+SENSORS = {"hand_camera": "ee_link", "world_camera": "tripod_top", "lidar3d": "tripod_top", "lidar2d": "base_link"}
+COLLECTIONS = 6
+
+
+def dataset():
+    collections = {}
+    for c in range(COLLECTIONS):
+        lidar_seen = c % 4 != 3
+        collections["%03d" % c] = {"labels": {"pattern_1": {
+            "hand_camera": {"detected": True, "idxs": [{"id": i, "x": 10.0 * i, "y": 5.0} for i in range(80 - c)]},
+            "world_camera": {"detected": c != 2, "idxs": [] if c == 2 else [{"id": i, "x": 1.0, "y": 2.0} for i in range(88)]},
+            "lidar3d": {"detected": lidar_seen, "idxs": list(range(600 + 17 * c)) if lidar_seen else [],
+                        "idxs_limit_points": []},
+            "lidar2d": {"detected": True, "idxs": list(range(40 + c)), "idxs_limit_points": [0, 39 + c]}}}}
+    return json.dumps({"_metadata": {"version": "3.0", "dataset_file": "/tmp/atom_demo/dataset/dataset.json"},
+                       "collections": collections})
+
+
+def pose(name, frame, x, y, z, yaw=0.0):
+    p = InteractiveMarkerPose()
+    p.name, p.header.frame_id = name, frame
+    p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
+    p.pose.orientation.z, p.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return p
+
+
+def main():
+    rospy.init_node("panel_fake_backends")
+    servers = []
+    for s in SENSORS:
+        servers.append(rospy.Service("/set_initial_estimate/%s/get_sensor_interactive_marker" % s,
+                                     GetSensorInteractiveMarker,
+                                     lambda req, s=s: GetSensorInteractiveMarkerResponse(s != "lidar2d", 0.5)))
+        servers.append(rospy.Service("/set_initial_estimate/%s/set_sensor_interactive_marker" % s,
+                                     SetSensorInteractiveMarker,
+                                     lambda req: SetSensorInteractiveMarkerResponse(True, "ok")))
+    servers.append(rospy.Service("/collect_data/get_dataset", GetDataset, lambda req: GetDatasetResponse(True, dataset())))
+    servers.append(rospy.Service("/collect_data/save_collection", SaveCollection,
+                                 lambda req: SaveCollectionResponse(False, "fake back end: nothing to save")))
+    servers.append(rospy.Service("/collect_data/delete_collection", DeleteCollection,
+                                 lambda req: DeleteCollectionResponse(False, "fake back end: nothing deleted")))
+    ie = rospy.Publisher("/set_initial_estimate/update", InteractiveMarkerUpdate, queue_size=10)
+    dl = rospy.Publisher("/data_labeler/update", InteractiveMarkerUpdate, queue_size=10)
+    progress = rospy.Publisher("/calibrate/progress", OptimizationProgress, queue_size=100, latch=True)
+    it = 0
+    k = -1  # iteration of the one replayed run; it starts 2 s after the panel subscribes
+    connected_at = None
+    rate = rospy.Rate(10)
+    while not rospy.is_shutdown():
+        ie.publish(InteractiveMarkerUpdate(server_id="/set_initial_estimate", type=InteractiveMarkerUpdate.UPDATE, poses=[
+            pose("hand_camera", "ee_link", 0.052, -0.013, 0.081, math.radians(12.5)),
+            pose("lidar3d", "tripod_top", 0.15, 0.2, 0.12), pose("lidar2d", "base_link", 0.3, 0.0, 0.2)]))
+        dl.publish(InteractiveMarkerUpdate(type=InteractiveMarkerUpdate.UPDATE, poses=[
+            pose("lidar3d", "lidar3d", 0.94, 1.26, -0.10), pose("lidar2d", "lidar2d_link", 1.5, 0.2, 0.0)]))
+        if connected_at is None and progress.get_num_connections() > 0:
+            connected_at = it
+        if connected_at is not None and it - connected_at >= 20 and k < 25:
+            k += 1
+            m = OptimizationProgress()
+            m.header.stamp = rospy.Time.now()
+            m.iteration = k
+            m.total_error = 5.0e4 * math.exp(-0.45 * k) + 310.0
+            m.sensor_names = ["hand_camera", "world_camera", "lidar3d", "lidar2d"]
+            m.sensor_rms = [12.0 * math.exp(-0.4 * k) + 0.45, 9.0 * math.exp(-0.35 * k) + 0.52,
+                            0.08 * math.exp(-0.3 * k) + 0.011, 0.05 * math.exp(-0.3 * k) + 0.009]
+            m.sensor_units = ["px", "px", "m", "m"]
+            m.elapsed = 0.21 * k
+            m.status = "starting" if k == 0 else ("converged" if k == 25 else "running")
+            m.message = "ftol reached" if k == 25 else ""
+            progress.publish(m)
+        it += 1
+        rate.sleep()
+
+
+if __name__ == "__main__":
+    main()
