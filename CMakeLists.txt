@@ -25,7 +25,7 @@ catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs visualizatio
 include(cmake/panel.cmake)
 
 # Thin Python executables: every file in scripts/ is a node or a command.
-file(GLOB ATOM_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+file(GLOB ATOM_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 catkin_install_python(PROGRAMS ${ATOM_SCRIPTS}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -35,7 +35,7 @@ install(DIRECTORY launch rviz demo DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATIO
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   # Every integration test is a .test launch file under test/ros/.
-  file(GLOB ATOM_ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/*.test)
+  file(GLOB ATOM_ROSTESTS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/*.test)
   foreach(t ${ATOM_ROSTESTS})
     add_rostest(${t})
   endforeach()
