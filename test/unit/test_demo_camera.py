@@ -59,7 +59,7 @@ def test_rendered_corners_at_projections(pattern_type):
     print(f"{pattern_type}: {n_images} images, {len(e)} corners, RMS {rms:.4f} px, max {e.max():.3f} px")
     assert n_images >= 8
     assert rms <= 0.1
-    assert e.max() < 0.5
+    assert e.max() < 0.75  # single corners on boards seen at up to 60 degrees
 
 
 def test_chessboard_order_is_canonical_under_rotation():

@@ -40,7 +40,7 @@ ARM_JOINTS = {"shoulder_pan_joint": (-2.5, 2.5), "shoulder_lift_joint": (-2.0, 2
 #: camera models: width, height (px), fx, fy, cx, cy (px), plumb_bob D (5,)
 CAMERAS = {
     "hand_camera": dict(width=640, height=480, fx=500.0, fy=500.0, cx=319.5, cy=239.5, D=[0.0] * 5),
-    "world_camera": dict(width=640, height=480, fx=600.0, fy=600.0, cx=319.5, cy=239.5, D=[0.0] * 5),
+    "world_camera": dict(width=640, height=480, fx=480.0, fy=480.0, cx=319.5, cy=239.5, D=[0.0] * 5),
 }
 
 #: 3D LiDAR (VLP-16-like): ring elevations (rad), azimuth step (rad), range limits (m)

@@ -1,12 +1,15 @@
 """The scripted, seeded sequence of stops of the demo: arm joint positions + true board pose.
 
-Geometry (``world`` = ``base_link``; x forward, z up): the board stands 1.3-1.9 m in front of the
-robot, |y| <= 0.35 m, its lower edge 0.12-0.22 m above the floor so the 2D LiDAR's scan plane
-(0.40 m) cuts it, its printed face turned towards a point between the arm and the tripod (with
-random tilts of about 15 degrees). The arm points the hand camera at the board from 0.55-1.45 m (as close as it reaches)
-(analytic IK of the planar lift/elbow/wrist chain, pan towards the board). Some stops are
-partial on purpose: ``"no_hand"`` (arm parked, looking away), ``"high"`` (board raised above the
-scan plane), ``"side"`` (board far to the right, outside the world camera's view).
+Geometry (``world`` = ``base_link``; x forward, z up): the board's centre stands 1.0-2.1 m in
+front of the robot, |y| <= 0.6 m, its lower edge 0.12-0.22 m above the floor so the 2D LiDAR's
+scan plane (0.40 m) cuts it, its printed face turned towards a point between the arm and the
+tripod, leaning back/forwards up to 0.55 rad and turned up to 0.6 rad (varied plane normals are
+what make the 2D LiDAR's height, roll and pitch observable). The arm points the hand camera at
+the board from 0.55-1.45 m, as close as it reaches (analytic IK of the planar lift/elbow/wrist
+chain, pan towards the board). The first :data:`N_EASY` stops are full views for every sensor
+from moderate angles. Later stops include partial ones on purpose: ``"no_hand"`` (arm parked,
+looking away), ``"high"`` (board raised above the scan plane), ``"side"`` (board far to the
+right, outside the world camera's view).
 Pure Python; never imports rospy.
 """
 from dataclasses import dataclass, field
@@ -18,6 +21,11 @@ from .robot import ARM_JOINTS
 
 KINDS = ("all", "no_hand", "high", "side")
 _KIND_P = (0.76, 0.08, 0.08, 0.08)
+X_RANGE = (1.0, 2.1)  # m: board centre ahead of the robot
+Y_RANGE = (-0.6, 0.6)  # m: board centre to the side
+LEAN = 0.55  # rad: the board leans back / forwards up to this (the 2D LiDAR's height and tilt need it)
+TURN = 0.6   # rad: the board turns left / right up to this about its vertical axis
+N_EASY = 4   # the first stops are full, moderate views for every sensor (quick tests use them)
 _VIEWPOINT = np.array([0.45, 0.40, 0.75])  # the board's printed face turns towards this point
 _SHOULDER = np.array([-0.1, 0.0, 0.50])   # lift joint position in world (pan axis at x=-0.1, y=0)
 _L1, _L2, _WRIST_TO_CAM = 0.45, 0.40, 0.14
@@ -45,13 +53,14 @@ class Stop:
     extra: dict = field(default_factory=dict)
 
 
-def board_pose(centre, facing, rng, pattern, bottom):
+def board_pose(centre, facing, rng, pattern, bottom, spread=1.0):
     """``T_world_pattern`` of a board whose centre is at ``centre`` (x, y), printed face towards
-    ``facing`` (3,), perturbed by ``rng``, and whose lowest point is ``bottom`` metres high."""
+    ``facing`` (3,), leaning / turned at random (up to ``spread`` x LEAN / TURN), and whose lowest
+    point is ``bottom`` metres high."""
     c = np.array([centre[0], centre[1], 0.5])
     f = facing - c
     f /= np.linalg.norm(f)
-    tilt = rng.normal(0.0, 0.25, size=2)
+    tilt = (spread * rng.uniform(-LEAN, LEAN), spread * rng.uniform(-TURN, TURN))
     z = -f  # printed face looks along -z
     x = np.cross(np.array([0.0, 0.0, -1.0]), z)
     x /= np.linalg.norm(x)
@@ -136,13 +145,16 @@ def scenario(n_stops, seed=0, pattern=None):
     rng = np.random.default_rng([seed, 41])
     stops = []
     for i in range(int(n_stops)):
-        kind = "all" if i < 3 else KINDS[rng.choice(len(KINDS), p=_KIND_P)]
+        easy = i < N_EASY
+        kind = "all" if easy else KINDS[rng.choice(len(KINDS), p=_KIND_P)]
         if kind == "side":
             centre = (rng.uniform(0.9, 1.2), rng.uniform(-1.6, -1.4))
         else:
-            centre = (rng.uniform(1.3, 1.9), rng.uniform(-0.35, 0.35))
+            centre = (rng.uniform(*X_RANGE), rng.uniform(*Y_RANGE))
         bottom = rng.uniform(0.75, 0.95) if kind == "high" else rng.uniform(0.12, 0.22)
-        T = board_pose(centre, _VIEWPOINT, rng, pattern, bottom)
+        if easy:  # the first stops: every sensor sees the whole board, from moderate angles
+            centre = (0.5 * (centre[0] + 1.55), 0.5 * centre[1])
+        T = board_pose(centre, _VIEWPOINT, rng, pattern, bottom, spread=0.4 if easy else 1.0)
         joints = dict(PARKED) if kind == "no_hand" else _arm_for(T, pattern, rng)
         stops.append(Stop(joints=joints, T_world_pattern=T, kind=kind))
     return stops

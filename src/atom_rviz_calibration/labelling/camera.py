@@ -140,7 +140,7 @@ def detect_corners(image, pattern, K=None, D=None):
     ch_ids, ch_pts = ch_ids[keep], ch_pts[keep]
     if len(ch_ids) < MIN_CHARUCO_CORNERS:
         return none
-    ch_pts, half = _refine_charuco(grey, pattern, ch_ids, ch_pts)
+    ch_pts, half = _refine_charuco(grey, pattern, ch_ids, ch_pts)  # half: (n,) window half-sizes
     h, w = grey.shape
     inside = ((ch_pts[:, 0] >= half) & (ch_pts[:, 0] <= w - 1 - half) & (ch_pts[:, 1] >= half)
               & (ch_pts[:, 1] <= h - 1 - half))
@@ -175,7 +175,7 @@ def _refine_charuco(grey, pattern, ids, pts):
     obj = pattern.corners[ids, :2]
     H, _ = cv2.findHomography(obj, pts, 0)
     if H is None:
-        return pts, 2
+        return pts, np.full(len(pts), 2)
     gap = (pattern.size - float(pattern.inner_size or 0.75 * pattern.size)) / 2.0
     quads = _marker_quads(pattern, grow=0.25 * gap)
     img_q = cv2.perspectiveTransform(quads.reshape(-1, 1, 2), H).reshape(-1, 4, 2)
@@ -185,11 +185,17 @@ def _refine_charuco(grey, pattern, ids, pts):
     white = float(np.percentile(grey[mask > 0], 95)) if np.any(mask) else 255.0
     clean = grey.copy()
     cv2.fillPoly(clean, list(np.round(img_q * 16).astype(np.int32)), int(round(white)), cv2.LINE_8, 4)
-    spacing_px = np.sqrt(abs(np.linalg.det(H[:2, :2]))) * pattern.size / max(abs(H[2, 2]), 1e-12)
-    # window half-size: up to 0.75 of the gap past the filled markers, never beyond the square
-    half = int(np.clip(0.45 * spacing_px, 2, 12))
-    ref = cv2.cornerSubPix(clean, np.ascontiguousarray(pts, np.float32).reshape(-1, 1, 2), (half, half),
-                           (-1, -1), _SUBPIX).reshape(-1, 2)
-    moved = np.linalg.norm(ref - pts, axis=1) > 0.3 * spacing_px  # a refinement that ran away
+    # per corner, the shortest distance to a neighbouring corner in the image (oblique views
+    # shrink one direction): the window stays well inside it, grouped by window size
+    step = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], dtype=float) * pattern.size
+    nb = cv2.perspectiveTransform((obj[:, None, :] + step[None]).reshape(-1, 1, 2), H).reshape(len(obj), 4, 2)
+    local = np.linalg.norm(nb - pts[:, None, :], axis=2).min(axis=1)
+    halves = np.clip((0.33 * local).astype(int), 2, 12)
+    ref = pts.astype(np.float32).copy()
+    for half in np.unique(halves):
+        sel = halves == half
+        ref[sel] = cv2.cornerSubPix(clean, np.ascontiguousarray(pts[sel], np.float32).reshape(-1, 1, 2),
+                                    (int(half), int(half)), (-1, -1), _SUBPIX).reshape(-1, 2)
+    moved = np.linalg.norm(ref - pts, axis=1) > 0.25 * local  # a refinement that ran away
     ref[moved] = pts[moved]
-    return ref, half
+    return ref, halves
