@@ -254,7 +254,7 @@ class Collector:
         for parent, child, required in [(a, b, True) for a, b in pairs] + \
                 [(a, b, False) for a, b in self.extra_transforms]:
             try:
-                trans, quat = lookup(parent, child, stamp)
+                trans, quat = lookup(parent, child, stamp, optional=not required)
             except Exception as exc:  # tf2 raises several types; any of them means "not available"
                 if required:
                     problems.append(f"no transform {parent} -> {child} at t = {stamp:.3f} s ({exc})")
@@ -263,13 +263,20 @@ class Collector:
                                         "parent": parent, "child": child}
         return out, problems
 
+    def sync_problems(self):
+        """``(reference sensor, problems)`` of the latest labelled messages (see :func:`check_sync`)."""
+        latest = self.latest()
+        stamps = {s: (latest[s].stamp if s in latest else None) for s in self.sensors}
+        return check_sync(stamps, self.max_duration, {s: c.get("topic_name", "?") for s, c in self.sensors.items()})
+
     def save(self, lookup, joints):
         """Store one collection from the latest labelled messages.
 
         Parameters
         ----------
         lookup : callable
-            ``(parent, child, stamp seconds) -> (trans (3,), quat (4,))``; raises when unavailable.
+            ``(parent, child, stamp seconds, optional=bool) -> (trans (3,), quat (4,))``; raises when
+            unavailable (at once, for an optional transform TF has never had).
         joints : dict
             ``{joint: {"position": float}}`` at (about) the reference stamp.
 

@@ -8,6 +8,7 @@ the true board centre must give a detected lidar3d board of >= 200 points.
 """
 import json
 import os
+import shutil
 import sys
 import threading
 import time
@@ -54,6 +55,13 @@ class TestCollectData(unittest.TestCase):
         deadline = time.time() + 20
         while cls.seed_pub.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.1)
+
+    @classmethod
+    def tearDownClass(cls):
+        out = rospy.get_param("~output")
+        if out.startswith("/tmp/atom_backend_cd_"):  # a run's own folder (launch file: $(anon run))
+            shutil.rmtree(out, ignore_errors=True)
+            shutil.rmtree(out + "_missing", ignore_errors=True)
 
     def dataset(self):
         r = self.get()

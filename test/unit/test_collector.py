@@ -71,7 +71,7 @@ def make_collector(folder, max_duration=0.5):
 
 
 def nominal_lookup(joints):
-    def lookup(parent, child, stamp):
+    def lookup(parent, child, stamp, optional=False):
         if child == "pattern_link":
             raise LookupError("pattern is not on TF")
         j = SIM.nominal.joint_between(parent, child)
@@ -155,10 +155,10 @@ def test_missing_transform_is_refused_with_its_name(tmp_path):
     c = make_collector(tmp_path)
     fill(c, STOPS[0])
 
-    def lookup(parent, child, stamp):
+    def lookup(parent, child, stamp, optional=False):
         if child == "lidar3d_base_link":
             raise LookupError("frame does not exist")
-        return nominal_lookup({})(parent, child, stamp)
+        return nominal_lookup({})(parent, child, stamp, optional)
     ok, msg = c.save(lookup, {})
     assert not ok and "no transform tripod_top -> lidar3d_base_link" in msg
 

@@ -8,11 +8,13 @@ interactive marker server ``data_labeler`` (one seed marker per LiDAR, in its da
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
 ``~auto_save`` (bool), ``~still_time`` (s, default 2.0), ``~tf_timeout`` (s, default 0.5),
+``~sync_wait`` (s, default 1.0: how long a save waits for lagging labelling workers),
 ``robot_description`` (when the config's description file cannot be read).
 """
 import collections
 import os
 import threading
+import time
 
 import cv2
 import numpy as np
@@ -142,6 +144,7 @@ class CollectDataNode:
         max_d = self.cfg.get("max_duration_between_msgs")
         self.collector = col.Collector(sensors, self.patterns, max_d, store, chains, extra)
         self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.5))
+        self.sync_wait = float(rospy.get_param("~sync_wait", 1.0))
         self.buffer = tf2_ros.Buffer(rospy.Duration(30.0))
         self.listener = tf2_ros.TransformListener(self.buffer)
         self.joint_history = collections.deque(maxlen=400)
@@ -186,7 +189,11 @@ class CollectDataNode:
             _, pos = min(self.joint_history, key=lambda e: abs(e[0] - stamp))
         return {n: {"position": float(p)} for n, p in pos.items()}
 
-    def lookup(self, parent, child, stamp):
+    def lookup(self, parent, child, stamp, optional=False):
+        """``(trans, quat)`` of ``parent -> child`` at ``stamp`` (s); an optional transform that TF
+        has never had fails at once instead of after ``~tf_timeout``."""
+        if optional and not self.buffer.can_transform(parent, child, rospy.Time(0)):
+            raise LookupError(f"TF has no {parent} -> {child}")
         tfm = self.buffer.lookup_transform(parent, child, rospy.Time.from_sec(stamp),
                                            rospy.Duration(self.tf_timeout))
         return rc.transform_to_trans_quat(tfm)
@@ -275,6 +282,13 @@ class CollectDataNode:
     def save(self):
         with self.collector.lock:
             self._refresh_store()
+        # a labelling worker may lag a frame behind under load: give it ~sync_wait s to catch up
+        deadline = time.monotonic() + self.sync_wait
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            _, problems = self.collector.sync_problems()
+            if not problems or any(p.startswith("no message yet") for p in problems):
+                break
+            time.sleep(0.05)
         latest = self.collector.latest()
         ref = max((i.stamp for i in latest.values()), default=0.0)
         ok, message = self.collector.save(self.lookup, self.joints_at(ref))
