@@ -112,9 +112,7 @@ class CameraRenderer:
         self.tex2 = np.dstack([self.texture, np.full_like(self.texture, 255)])
         self.back2 = np.dstack([self.back, np.full_like(self.back, 255)])
         self.background = cluttered_background(self.width, self.height, seed)
-        s = self.s
-        self.K_hi = np.array([[s * self.K[0, 0], s * self.K[0, 1], s * (self.K[0, 2] + 0.5) - 0.5],
-                              [0.0, s * self.K[1, 1], s * (self.K[1, 2] + 0.5) - 0.5], [0.0, 0.0, 1.0]])
+        self.K_hi = self.k_hi(self.s)
         self._maps = None
         if np.any(self.D):
             u, v = np.meshgrid(np.arange(self.width, dtype=np.float32), np.arange(self.height, dtype=np.float32))
@@ -122,32 +120,37 @@ class CameraRenderer:
             ideal = cv2.undistortPoints(pts, self.K, self.D, P=self.K).reshape(self.height, self.width, 2)
             self._maps = (ideal[..., 0].astype(np.float32), ideal[..., 1].astype(np.float32))
 
+    def k_hi(self, s):
+        """Camera matrix of the ``s`` x supersampled image (pixel centres stay consistent)."""
+        return np.array([[s * self.K[0, 0], s * self.K[0, 1], s * (self.K[0, 2] + 0.5) - 0.5],
+                         [0.0, s * self.K[1, 1], s * (self.K[1, 2] + 0.5) - 0.5], [0.0, 0.0, 1.0]])
+
     def visible(self, T_cam_pattern):
         """True if the printed face of the board is at least partly in front of the camera."""
         return bool(np.any(project(self.K, self.D, T_cam_pattern, self.pattern.outline)[1] > 0.05))
 
-    def render(self, T_cam_pattern, noise=2.0, rng=None):
+    def render(self, T_cam_pattern, noise=2.0, rng=None, supersample=None):
         """A bgr8 frame, shape (height, width, 3), of the board at ``T_cam_pattern`` (4, 4).
 
-        ``noise`` is the Gaussian sigma of the pixel intensity noise (grey levels, from ``rng``).
+        ``noise`` is the Gaussian sigma of the pixel intensity noise (grey levels, from ``rng``);
+        ``supersample`` overrides the renderer's factor (the simulator uses 2 while moving).
         """
         T_p_c = invert(T_cam_pattern)
         front = T_p_c[2, 3] < 0  # camera on the -z side sees the printed face
         depth = project(self.K, self.D, T_cam_pattern, self.pattern.outline)[1]
         img = self.background.astype(np.float32)
         if np.all(depth > 0.02):
-            self._draw_board(img, T_cam_pattern, front)
+            self._draw_board(img, T_cam_pattern, front, int(supersample or self.s))
         if self._maps is not None:
             img = cv2.remap(img, self._maps[0], self._maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         if rng is not None and noise > 0:
             img += rng.normal(0.0, noise, size=img.shape[:2]).astype(np.float32)[..., None]
         return np.clip(img + 0.5, 0, 255).astype(np.uint8)
 
-    def _draw_board(self, img, T_cam_pattern, front):
+    def _draw_board(self, img, T_cam_pattern, front, s):
         """Composite the board into ``img`` (float32, in place), warping only its bounding box."""
-        s = self.s
         tex, A = (self.tex2, self.A) if front else (self.back2, self.A_back)
-        H = self.K_hi @ T_cam_pattern[:3, [0, 1, 3]] @ A
+        H = (self.K_hi if s == self.s else self.k_hi(s)) @ T_cam_pattern[:3, [0, 1, 3]] @ A
         uv, _ = project(self.K, np.zeros(5), T_cam_pattern, self.pattern.outline)
         lo = np.floor(np.maximum(uv.min(axis=0) - 2, 0)).astype(int)
         hi = np.ceil(np.minimum(uv.max(axis=0) + 3, [self.width, self.height])).astype(int)

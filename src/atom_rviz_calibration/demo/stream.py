@@ -2,7 +2,8 @@
 
 Shared by the simulator node (live topics) and the bag writer, so both publish the same data.
 Rendering uses the TRUE description; frames seen while everything stands still are rendered
-once per stop and only get fresh noise. Pure Python; never imports rospy.
+once per stop (full supersampling) and only get fresh noise; frames while moving are rendered
+with 2x supersampling (they are never collected). Pure Python; never imports rospy.
 """
 import os
 
@@ -59,7 +60,10 @@ class Stream:
         if stop is not None and cached is not None and cached[0] == stop:
             clean = cached[1]
         else:
-            clean = cam.render(self.sim.T_cam_pattern(sensor, joints, T_wp), noise=0.0).astype(np.float32)
+            # moving frames (never collected: collections are taken at stops) render 2x, still ones 4x
+            ss = None if stop is not None else min(2, cam.s)
+            clean = cam.render(self.sim.T_cam_pattern(sensor, joints, T_wp), noise=0.0,
+                               supersample=ss).astype(np.float32)
             if stop is not None:
                 self._cache[sensor] = (stop, clean)
         rng = self.rngs[sensor]
