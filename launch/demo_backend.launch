@@ -10,6 +10,7 @@
   <arg name="still_time" default="3.0"/>                      <!-- simulator: seconds at each stop -->
   <arg name="move_time" default="2.0"/>
   <arg name="auto_save" default="false"/>
+  <arg name="auto_still_time" default="1.0"/>                 <!-- auto save after this many seconds still -->
   <arg name="ground_truth_file" default=""/>
 
   <param name="robot_description" textfile="$(find atom_rviz_calibration)/demo/urdf/demo_robot.urdf"/>
@@ -36,6 +37,6 @@
     <param name="config" value="$(arg config)"/>
     <param name="output" value="$(arg output)"/>
     <param name="auto_save" value="$(arg auto_save)"/>
-    <param name="still_time" value="1.0"/>
+    <param name="still_time" value="$(arg auto_still_time)"/>
   </node>
 </launch>

@@ -105,9 +105,11 @@ def check_sync(stamps, max_duration, topics=None):
 class StillDetector:
     """Says when the labelled scene has stood still for ``still_time`` seconds, once per still period.
 
-    The scene's signature is, per sensor, the detected corner pixels (rgb) or the board centre
-    (LiDAR). It "moves" when a detection appears/disappears, a corner moves more than ``px_tol``
-    pixels or a centre more than ``m_tol`` metres from where the still period began.
+    The scene's signature is, per detected sensor, its corner pixels by id (rgb) or its board centre
+    (LiDAR). The scene *moves* when a sensor seen both now and at the start of the still period
+    moved more than ``px_tol`` pixels (a corner, compared by id) or ``m_tol`` metres (a centre), or
+    when no sensor is common to both. A detection that flickers on or off while the rest stands
+    still neither restarts the clock nor allows a second save in the same still period.
     """
 
     def __init__(self, still_time, px_tol=2.0, m_tol=0.03):
@@ -115,26 +117,38 @@ class StillDetector:
         self._anchor, self._since, self._armed = None, None, True
 
     def _moved(self, a, b):
-        if a.keys() != b.keys():
+        common = a.keys() & b.keys()
+        if not common:
             return True
-        for k in a:
+        for k in common:
             (ka, va), (kb, vb) = a[k], b[k]
-            if ka != kb or va.shape != vb.shape:
+            if ka != kb:
                 return True
-            tol = self.px_tol if ka == "px" else self.m_tol
-            if va.size and np.max(np.linalg.norm(va - vb, axis=-1)) > tol:
+            if ka == "m":
+                if np.linalg.norm(va - vb) > self.m_tol:
+                    return True
+                continue
+            ids = va.keys() & vb.keys()
+            if not ids:
+                return True
+            d = np.array([va[i] for i in ids]) - np.array([vb[i] for i in ids])
+            if np.max(np.linalg.norm(d, axis=1)) > self.px_tol:
                 return True
         return False
 
     def update(self, t, signature):
         """Feed the scene at time ``t`` (seconds); True when a collection should be saved now.
 
-        ``signature``: ``{sensor: ("px" | "m", ndarray (k, d))}`` of the detected sensors.
+        ``signature``: ``{sensor: ("px", {corner id: (x, y)}) | ("m", ndarray (3,))}`` of the
+        detected sensors (see :func:`signature`).
         """
+        if not signature:
+            return False
         if self._anchor is None or self._moved(self._anchor, signature):
             self._anchor, self._since, self._armed = signature, t, True
             return False
-        if self._armed and signature and t - self._since >= self.still_time:
+        self._anchor = {**self._anchor, **{k: v for k, v in signature.items() if k not in self._anchor}}
+        if self._armed and t - self._since >= self.still_time:
             self._armed = False
             return True
         return False
@@ -144,17 +158,13 @@ def signature(latest):
     """The :class:`StillDetector` signature of ``{sensor: Labelled}`` (first pattern's labels)."""
     sig = {}
     for s, item in latest.items():
-        for label in item.labels.values():
-            if not label.get("detected"):
-                continue
-            if "centre" in item.extra:
-                sig[s] = ("m", np.asarray(item.extra["centre"], dtype=float).reshape(1, -1))
-            elif label.get("idxs") and isinstance(label["idxs"][0], dict):
-                ids = tuple(p["id"] for p in label["idxs"])
-                xy = np.array([[p["x"], p["y"]] for p in label["idxs"]])
-                sig[s] = ("px", xy if len(ids) else xy.reshape(0, 2))
-                sig[s + "#ids"] = ("ids", np.array(ids, dtype=float).reshape(-1, 1))
-            break
+        label = next(iter(item.labels.values()), {})
+        if not label.get("detected"):
+            continue
+        if "centre" in item.extra:
+            sig[s] = ("m", np.asarray(item.extra["centre"], dtype=float).ravel()[:3])
+        elif label.get("idxs") and isinstance(label["idxs"][0], dict):
+            sig[s] = ("px", {p["id"]: np.array([p["x"], p["y"]]) for p in label["idxs"]})
     return sig
 
 

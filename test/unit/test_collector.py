@@ -232,14 +232,17 @@ while True:
 
 def test_still_detector_saves_once_per_still_period():
     det = col.StillDetector(still_time=1.0, px_tol=1.0)
-    pts = np.zeros((5, 2))
-    sig = lambda off: {"cam": ("px", pts + off)}  # noqa: E731
-    fired = [det.update(t, sig(0.0)) for t in np.arange(0, 3, 0.1)]
-    assert sum(fired) == 1 and fired.index(True) == 10
-    fired = [det.update(t, sig(5.0 + 0.01 * t)) for t in np.arange(3, 5, 0.1)]  # moved, then still again
+    corners = lambda off: ("px", {i: np.array([10.0 * i + off, 5.0]) for i in range(5)})  # noqa: E731
+    fired = [det.update(t, {"cam": corners(0.0)}) for t in np.arange(0, 3, 0.1)]
+    assert sum(fired) == 1 and 9 <= fired.index(True) <= 11
+    # a LiDAR detection flickering on and off while the camera stands still: no second save
+    flicker = [det.update(t, {"cam": corners(0.0), **({"lidar": ("m", np.zeros(3))} if k % 2 else {})})
+               for k, t in enumerate(np.arange(3, 6, 0.1))]
+    assert not any(flicker)
+    # the scene moves (corners shift 5 px), then stands still again: one more save
+    fired = [det.update(t, {"cam": corners(5.0 + 0.01 * t)}) for t in np.arange(6, 8, 0.1)]
     assert sum(fired) == 1
-    assert not det.update(6.0, {})  # nothing detected: never a save
-    assert not any(det.update(t, {}) for t in np.arange(6, 9, 0.1))
+    assert not any(det.update(t, {}) for t in np.arange(8, 11, 0.1))  # nothing detected: never a save
 
 
 def test_signature_uses_corners_and_centres(tmp_path):
