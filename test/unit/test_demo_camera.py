@@ -10,7 +10,8 @@ from atom_rviz_calibration.demo.camera import CameraRenderer, board_texture
 from atom_rviz_calibration.demo.config import demo_pattern
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
-from atom_rviz_calibration.labelling.camera import charuco_board, detect_corners
+from atom_rviz_calibration.labelling import LabellingError
+from atom_rviz_calibration.labelling.camera import aruco_dictionary, charuco_board, detect_corners
 
 K, D, W, H = robot.camera_matrix("hand_camera")
 
@@ -101,6 +102,8 @@ def test_noise_is_seeded_and_bad_images_rejected():
     # board seen from behind: not detected
     back = tf.matrix_from_rotvec_trans([np.pi, 0, 0], [-0.3, 0.2, 1.0])
     assert detect_corners(r.render(back, 0.0), p, K, D)["detected"] is False
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(LabellingError, match="shape"):
         detect_corners(np.zeros((4, 4, 4, 4), np.uint8), p)
+    with pytest.raises(LabellingError, match="DICT_9X9"):
+        aruco_dictionary("DICT_9X9_1")
     assert cv2.__version__.startswith("4.")

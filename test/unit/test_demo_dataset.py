@@ -10,6 +10,7 @@ import pytest
 from atom_rviz_calibration import transforms as tf
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.dataset import read_pcd
+from atom_rviz_calibration.demo.config import DemoError
 from atom_rviz_calibration.demo.maker import main, make_dataset
 from atom_rviz_calibration.demo.sim import DemoSim
 from atom_rviz_calibration.urdf import Robot
@@ -121,5 +122,7 @@ def test_cli_and_bad_arguments(tmp_path, capsys):
         assert 'pattern_type: "chessboard"' in f.read()
     with pytest.raises(SystemExit):
         main(["-n", "0", "-o", str(tmp_path / "x")])
-    with pytest.raises(ValueError, match="labels"):
+    with pytest.raises(DemoError, match="labels"):
         make_dataset(str(tmp_path / "y"), 1, labels="guess")
+    with pytest.raises(DemoError, match="pattern_type"):
+        make_dataset(str(tmp_path / "z"), 1, pattern_type="circles")

@@ -7,6 +7,7 @@ before the data layer exists and a test checks the two agree.
 import copy
 import os
 
+from ..errors import AtomError
 from ..patterns import Pattern
 from .robot import SENSOR_FRAMES
 
@@ -14,6 +15,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.a
 CONFIG_FILE = os.path.join(ROOT, "demo", "calibration", "config.yml")
 NOMINAL_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot.urdf")
 TRUE_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot_true.urdf")
+
+
+
+class DemoError(AtomError, ValueError):
+    """A demo option that is not accepted (the message names the option and the choices)."""
+
 
 TOPICS = {"hand_camera": "/hand_camera/image_raw", "world_camera": "/world_camera/image_raw",
           "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan"}
@@ -28,7 +35,7 @@ PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pa
 def demo_config(pattern_type="charuco"):
     """The normalised demo config dict; ``pattern_type`` is ``"charuco"`` or ``"chessboard"``."""
     if pattern_type not in ("charuco", "chessboard"):
-        raise ValueError(f"pattern_type: expected 'charuco' or 'chessboard', got {pattern_type!r}")
+        raise DemoError(f"pattern_type: expected 'charuco' or 'chessboard', got {pattern_type!r}")
     pattern = copy.deepcopy(PATTERN_1)
     pattern["pattern_type"] = pattern_type
     sensors = {name: {"link": link, "parent_link": parent, "child_link": child, "topic_name": TOPICS[name],

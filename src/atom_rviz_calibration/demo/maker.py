@@ -30,7 +30,7 @@ from ..labelling.lidar2d import label_scan
 from ..labelling.lidar3d import label_cloud
 from ..transforms import rotation_angle, trans_quat_from_matrix
 from . import robot
-from .config import CONFIG_FILE, MODALITIES, MSG_TYPES, TOPICS, demo_config
+from .config import CONFIG_FILE, DemoError, MODALITIES, MSG_TYPES, TOPICS, demo_config
 from .lidar import LIDAR2D
 from .scenario import scenario
 from .sim import SENSORS, DemoSim
@@ -191,7 +191,7 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
         Paths: ``dataset``, ``nominal_urdf``, ``true_urdf``, ``ground_truth``, ``config``.
     """
     if labels not in ("detect", "perfect"):
-        raise ValueError(f"labels: expected 'detect' or 'perfect', got {labels!r}")
+        raise DemoError(f"labels: expected 'detect' or 'perfect', got {labels!r}")
     output = os.path.abspath(os.path.expanduser(output))
     os.makedirs(output, exist_ok=True)
     sim = DemoSim(seed, pattern_type)

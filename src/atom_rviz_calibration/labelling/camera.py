@@ -16,6 +16,8 @@ Pure Python (OpenCV 4.6's old aruco API); never imports rospy.
 import cv2
 import numpy as np
 
+from . import LabellingError
+
 MIN_CHARUCO_CORNERS = 6
 _SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
 
@@ -26,7 +28,7 @@ def aruco_dictionary(name):
     if not key.startswith("DICT_"):
         key = "DICT_" + key
     if not hasattr(cv2.aruco, key):
-        raise ValueError(f"unknown ArUco dictionary {name!r}: expected one of cv2.aruco.DICT_*")
+        raise LabellingError(f"unknown ArUco dictionary {name!r}: expected one of cv2.aruco.DICT_*")
     return cv2.aruco.Dictionary_get(getattr(cv2.aruco, key))
 
 
@@ -48,7 +50,7 @@ def _grey(image):
     if image.ndim == 3 and image.shape[2] == 4:
         return cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY)
     if image.ndim != 2:
-        raise ValueError(f"image: expected (h, w) or (h, w, 3), got shape {image.shape}")
+        raise LabellingError(f"image: expected (h, w) or (h, w, 3), got shape {image.shape}")
     return image.astype(np.uint8)
 
 
@@ -119,7 +121,7 @@ def detect_corners(image, pattern, K=None, D=None):
         pts = _canonical_chessboard(grey, pts, nx, ny)
         return _result(np.arange(nx * ny), pts)
     if pattern.type != "charuco":
-        raise ValueError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
+        raise LabellingError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
     board = charuco_board(pattern)
     dictionary = aruco_dictionary(pattern.dictionary)
     params = cv2.aruco.DetectorParameters_create()
