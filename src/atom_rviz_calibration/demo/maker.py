@@ -192,10 +192,10 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
     """
     if labels not in ("detect", "perfect"):
         raise DemoError(f"labels: expected 'detect' or 'perfect', got {labels!r}")
+    cfg = demo_config(pattern_type)  # validates pattern_type before anything is written
     output = os.path.abspath(os.path.expanduser(output))
     os.makedirs(output, exist_ok=True)
     sim = DemoSim(seed, pattern_type)
-    cfg = demo_config(pattern_type)
     stops = scenario(n_collections, seed, sim.pattern)
     collections = {}
     for i, stop in enumerate(stops):
