@@ -17,8 +17,12 @@
   <param if="$(arg set_robot_description)" name="robot_description"
          command="rosrun atom_rviz_calibration set_initial_estimate --description $(arg config)"/>
 
+  <!-- The bag's /tf_static would contain the atomic joints too (fighting this node's /tf), so it is
+       moved aside; robot_state_publisher below publishes every other fixed joint. -->
   <node if="$(eval bag_file != '')" pkg="rosbag" type="play" name="bag_player"
-        args="--clock --loop $(arg bag_file)"/>
+        args="--clock --loop $(arg bag_file)">
+    <remap from="/tf_static" to="/tf_static_from_bag"/>
+  </node>
 
   <node if="$(arg run_robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher"
         name="robot_state_publisher">
