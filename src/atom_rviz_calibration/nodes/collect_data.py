@@ -31,7 +31,7 @@ from .. import collector as col
 from ..errors import AtomError
 from ..patterns import Pattern
 from . import ros_conversions as rc
-from .set_initial_estimate import load_description
+from .set_initial_estimate import load_description, load_node_config
 
 
 def observation(sensor, modality, msg, camera_info=None):
@@ -121,10 +121,9 @@ class CollectDataNode:
     """The node; see the module docstring."""
 
     def __init__(self):
-        from ..config import load_config
         from ..dataset import DatasetStore
         self.DatasetStore = DatasetStore
-        self.cfg = load_config(os.path.expanduser(rospy.get_param("~config"))).data
+        self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
         world = self.cfg["world_link"]
         sensors = self.cfg["sensors"]
@@ -323,6 +322,9 @@ class CollectDataNode:
 
 def main(argv=None):
     rospy.init_node("collect_data")
+    if not rospy.has_param("~config"):
+        rospy.logfatal("collect_data: parameter ~config (path to the calibration config.yml) is not set")
+        return 1
     try:
         CollectDataNode()
     except AtomError as exc:

@@ -23,8 +23,10 @@ import threading
 import numpy as np
 import rospy
 import tf2_ros
+from geometry_msgs.msg import Point
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from interactive_markers.menu_handler import MenuHandler
+from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback,
                                     Marker)
 
@@ -32,12 +34,31 @@ from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInte
                                        SetSensorInteractiveMarker, SetSensorInteractiveMarkerResponse)
 
 from .. import initial_estimate as ie
+from ..config import load_config
 from ..errors import AtomError
 from ..transforms import trans_quat_from_matrix
-from ..urdf import Robot
+from ..urdf import Robot, expand_xacro
 from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
 
 MENU_SAVE, MENU_RESET_ALL, MENU_RESET_ONE = 1, 2, 1
+
+
+def load_node_config(path, ask_master=True):
+    """The validated, normalised config (``CalibrationConfig.data``) for a node.
+
+    A sensor without ``modality`` (version-2 files) gets it from its topic's type on the master.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem (unreadable file, invalid keys, ...).
+    """
+    def msg_type(topic):
+        try:
+            return dict(rospy.get_published_topics()).get(topic)
+        except Exception:  # no master: the config must then state the modality
+            return None
+    return load_config(os.path.expanduser(path), msg_type_lookup=msg_type if ask_master else None).check().data
 
 
 def load_description(cfg_data, param_text=None):
@@ -52,7 +73,6 @@ def load_description(cfg_data, param_text=None):
         robot = Robot.from_file(path)
         expanded = text if not path.endswith(".xacro") else None
         if expanded is None:
-            from ..urdf import expand_xacro
             expanded = expand_xacro(path)
         return robot, text, expanded, path
     if param_text:
@@ -63,8 +83,6 @@ def load_description(cfg_data, param_text=None):
 
 def frustum_marker(modality, scale, T_child_link):
     """A LINE_LIST marker: camera frustum (rgb/depth) or axes, in the marker's (child) frame."""
-    from geometry_msgs.msg import Point
-    from std_msgs.msg import ColorRGBA
     m = Marker(type=Marker.LINE_LIST)
     m.scale.x = 0.01 * max(scale, 1e-3) / 0.3
     m.pose.orientation.w = 1.0
@@ -88,10 +106,8 @@ class SetInitialEstimateNode:
     """The node; see the module docstring."""
 
     def __init__(self):
-        from ..config import load_config
         self.lock = threading.RLock()
-        config_path = rospy.get_param("~config")
-        self.cfg = load_config(os.path.expanduser(config_path)).data
+        self.cfg = load_node_config(rospy.get_param("~config"))
         self.robot, self.text, self.expanded, self.description_path = load_description(
             self.cfg, rospy.get_param("robot_description", None))
         self.poses = ie.SensorPoses(self.robot, self.cfg["sensors"], self.cfg.get("anchored_sensor"))
@@ -286,8 +302,7 @@ def print_description(argv, floating):
     With ``floating`` the atomic joints of the non-anchored sensors are made floating, for the
     robot_state_publisher that runs next to this node.
     """
-    from ..config import load_config
-    cfg = load_config(os.path.expanduser(argv[0])).data
+    cfg = load_node_config(argv[0], ask_master=False)
     robot, _, expanded, _ = load_description(cfg)
     if floating:
         poses = ie.SensorPoses(robot, cfg["sensors"], cfg.get("anchored_sensor"))
@@ -305,6 +320,9 @@ def main(argv=None):
             return 1
         return 0
     rospy.init_node("set_initial_estimate", argv=sys.argv)
+    if not rospy.has_param("~config"):
+        rospy.logfatal("set_initial_estimate: parameter ~config (path to the calibration config.yml) is not set")
+        return 1
     try:
         SetInitialEstimateNode()
     except AtomError as exc:
