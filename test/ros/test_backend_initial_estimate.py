@@ -15,6 +15,8 @@ import rospy
 import rosservice
 import rostest
 import tf2_ros
+from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 from atom_rviz_calibration import transforms as tf
@@ -96,6 +98,16 @@ class TestInitialEstimate(unittest.TestCase):
         self.assertIn(f"{NS}/hand_camera/set_sensor_interactive_marker", names)
         self.assertFalse([n for n in names if n.startswith(f"{NS}/world_camera/")], names)
 
+    def test_1b_atomic_tf_rate_at_least_10_hz(self):
+        stamps = []
+
+        def cb(msg):
+            stamps.extend(t.header.stamp.to_sec() for t in msg.transforms if t.child_frame_id == CHILD)
+        sub = rospy.Subscriber("/tf", TFMessage, cb)
+        time.sleep(3.0)
+        sub.unregister()
+        self.assertGreaterEqual(len(stamps), 30, "fewer than 10 Hz over 3 s")
+
     def test_2_get_set_services(self):
         get = rospy.ServiceProxy(f"{NS}/{SENSOR}/get_sensor_interactive_marker", GetSensorInteractiveMarker)
         set_ = rospy.ServiceProxy(f"{NS}/{SENSOR}/set_sensor_interactive_marker", SetSensorInteractiveMarker)
@@ -134,6 +146,8 @@ class TestInitialEstimate(unittest.TestCase):
         while not os.path.exists(self.output) and time.time() < deadline:
             time.sleep(0.1)
         self.assertTrue(os.path.exists(self.output), self.output)
+        status = rospy.wait_for_message(NS + "/status", String, timeout=10).data
+        self.assertEqual(status, f"saved the initial estimate to {self.output}")
         saved = Robot(open(self.output).read()).joints[JOINT].origin
         dt, dr = tf.transform_error(saved, T1)
         self.assertLess(dt, 1e-6)

@@ -264,3 +264,19 @@ def test_the_2d_scan_sees_the_board_in_some_stops():
     """Guards the skip in test_labels_match_the_simulator_truth: lidar2d is checked somewhere."""
     seen = sum(int(observations(st)["lidar2d"].payload["on_board"].sum() >= 5) for st in STOPS)
     assert seen >= 2, seen
+
+
+def test_depth_images_are_stored_unlabelled(tmp_path):
+    sensors = {"depth_cam": {"link": "d", "parent_link": "world", "child_link": "d", "topic_name": "/depth/image",
+                             "modality": "depth"}}
+    section = {"depth_cam": {"_name": "depth_cam", "modality": "depth", "parent": "d", "calibration_parent": "world",
+                             "calibration_child": "d", "topic": "/depth/image", "msg_type": "Image", "chain": []}}
+    c = col.Collector(sensors, PATTERNS, 0.5, DatasetStore(str(tmp_path), CFG, section), {"depth_cam": [("world", "d")]})
+    depth = np.full((4, 6), 1500, np.uint16)
+    c.update(c.label(col.Observation("depth_cam", 5.0, _header(5.0, "d"), {"image": depth, "encoding": "16UC1"})))
+    ok, msg = c.save(lambda *a, **k: ([0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]), {})
+    assert ok and msg == "saved collection 000 (depth_cam: not detected)", msg
+    d = load_dataset(os.path.join(tmp_path, "dataset.json"), check_files=True)
+    assert d["collections"]["000"]["data"]["depth_cam"]["encoding"] == "16UC1"
+    assert d["collections"]["000"]["labels"]["pattern_1"]["depth_cam"] == {"detected": False, "idxs": [],
+                                                                          "idxs_limit_points": []}

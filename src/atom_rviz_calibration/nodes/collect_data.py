@@ -132,6 +132,8 @@ class CollectDataNode:
         self.patterns = {n: Pattern(p, n) for n, p in self.cfg["calibration_patterns"].items()}
         chains = {s: [(j.parent, j.child) for j in robot.chain(world, c["link"])] for s, c in sensors.items()}
         extra = [(p["parent_link"], p["link"]) for p in self.cfg["calibration_patterns"].values()]
+        extra += [(t["parent_link"], t["child_link"]) for t in (self.cfg.get("additional_tfs") or {}).values()
+                  if isinstance(t, dict) and t.get("parent_link") and t.get("child_link")]
         self.sensors_section = {s: {"_name": s, "modality": c["modality"], "parent": c["link"],
                                     "calibration_parent": c["parent_link"], "calibration_child": c["child_link"],
                                     "topic": c["topic_name"], "msg_type": col.MSG_TYPES[c["modality"]],

@@ -7,6 +7,8 @@ Interfaces (SPEC §3):
   entry 2 "Reset all sensors to initial configuration"); marker ``<sensor>_menu`` (entry 1
   "Reset <sensor> to initial configuration").
 - services ``/set_initial_estimate/<sensor>/{get,set}_sensor_interactive_marker``.
+- ``/set_initial_estimate/status`` (std_msgs/String, latched): the outcome of the last Save /
+  Reset (menu entries have no reply), e.g. ``saved the initial estimate to PATH``.
 - TF: every atomic transform ``parent_link -> child_link`` on /tf at ``~rate`` Hz (default 20).
   robot_state_publisher must not publish those joints: the launch files give it the description
   with them made ``floating`` (``scripts/set_initial_estimate --floating-description``).
@@ -26,7 +28,7 @@ import tf2_ros
 from geometry_msgs.msg import Point
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from interactive_markers.menu_handler import MenuHandler
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback,
                                     Marker)
 
@@ -118,6 +120,7 @@ class SetInitialEstimateNode:
         self.visible = {s: True for s in self.poses.sensors}
         self.rate = float(rospy.get_param("~rate", 20.0))
         self.broadcaster = tf2_ros.TransformBroadcaster()
+        self.status_pub = rospy.Publisher("~status", String, queue_size=1, latch=True)
         self.server = InteractiveMarkerServer("set_initial_estimate")
         self._make_menus()
         for s in self.poses.sensors:
@@ -243,11 +246,13 @@ class SetInitialEstimateNode:
                                                 source=self.description_path or "robot_description")
             except AtomError as exc:
                 rospy.logerr("set_initial_estimate: not saved: %s", exc)
+                self.status_pub.publish(String(f"not saved: {exc}"))
                 return False, str(exc)
             self.poses.mark_saved()
             self.last_saved = path
         rospy.loginfo("set_initial_estimate: saved the initial estimate of %s to %s",
                       ", ".join(self.poses.sensors), path)
+        self.status_pub.publish(String(f"saved the initial estimate to {path}"))
         return True, path
 
     def on_reset_all(self, fb=None):
@@ -255,6 +260,7 @@ class SetInitialEstimateNode:
             self.poses.reset_all()
             self._refresh()
         rospy.loginfo("set_initial_estimate: all sensors reset to their last saved poses")
+        self.status_pub.publish(String("all sensors reset to their last saved poses"))
         self.broadcast()
 
     def on_reset(self, s):
@@ -262,6 +268,7 @@ class SetInitialEstimateNode:
             self.poses.reset(s)
             self._refresh([s])
         rospy.loginfo("set_initial_estimate: %s reset to its last saved pose", s)
+        self.status_pub.publish(String(f"{s} reset to its last saved pose"))
         self.broadcast()
 
     # ------------------------------------------------------------------------------ services
