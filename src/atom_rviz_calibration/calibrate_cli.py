@@ -22,7 +22,8 @@ from .optim.export import load_truth, optimised_dataset, write_dataset, write_ur
 from .optim.normal import LOSSES
 from .optim.residuals import evaluate
 
-VIS_ONLY = {"ros_visualization": "-rv", "show_images": "-si", "initial_pose_ghost": "-ipg", "phased_execution": "-phased"}
+VIS_ONLY = {"ros_visualization": "-rv", "show_images": "-si", "initial_pose_ghost": "-ipg",
+            "phased_execution": "-phased"}
 
 
 def build_parser():
@@ -238,7 +239,8 @@ def main(argv=None):
         for o in res["outliers"][:10]:
             print(f"outlier: collection {o['collection']} sensor {o['sensor']}: normalised RMS "
                   f"{o['normalised_rms']:.1f} ({o['n_above_3sigma']} of {o['n_residuals']} residuals beyond 3 sigma)")
-    print(f"{res['status']}: {res['message']} ({time.monotonic() - t0:.2f} s)", file=sys.stdout if code == 0 else sys.stderr)
+    print(f"{res['status']}: {res['message']} ({time.monotonic() - t0:.2f} s)",
+          file=sys.stdout if code == 0 else sys.stderr)
     _write_results(args.results_file, res)
     return code
 

@@ -161,5 +161,6 @@ def evaluate(dataset, load_data, truth=None, test_collections=None, pattern_name
                 pairs.append(row)
     out = {"test": test, "train": train, "pairs": pairs, "truth": None}
     if truth:
-        out["truth"] = {s: {"translation_mm": t, "rotation_deg": r} for s, (t, r) in truth_errors(dataset, truth).items()}
+        out["truth"] = {s: {"translation_mm": t, "rotation_deg": r}
+                        for s, (t, r) in truth_errors(dataset, truth).items()}
     return out

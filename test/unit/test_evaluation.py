@@ -1,7 +1,6 @@
 """evaluation: errors vs truth and cross-sensor reprojection, on synthetic ground truth."""
 import copy
 
-import numpy as np
 import pytest
 
 from atom_rviz_calibration import evaluation

@@ -100,7 +100,7 @@ def test_other_camera_models_jacobian(model):
     ds, clouds, _ = make_synthetic(2, seed=2, sensors=("world_camera", "hand_camera"))
     for s in ds["sensors"].values():
         s["camera_info"] = dict(s["camera_info"], distortion_model=model,
-                                D=[0.01, -0.002, 0.0005, 0.0001, 0.0, 0.0, 0.0, 0.0][:8 if model != "equidistant" else 4])
+                                D=[0.01, -0.002, 0.0005, 0.0001, 0, 0, 0, 0][:8 if model != "equidistant" else 4])
     pb = build_problem(ds, None, Options(optimize_intrinsics=True))
     _fd_check(pb, initial_state(pb))
 
@@ -165,3 +165,14 @@ def test_atom_style_baseline_solves_the_same_problem():
     assert info["nfev"] > 1 and info["status"] > 0
     et, _ = transform_error(state.A["hand_camera"], truth["sensors"]["hand_camera"])
     assert et < 0.01
+
+
+def test_scipy_with_the_analytic_jacobian_reaches_the_same_optimum():
+    from atom_rviz_calibration.optim.baseline import solve_scipy_analytic
+    opts = Options(noisy_initial_guess=(0.05, 0.1), seed=2)
+    _, _, _, pb = _problem(5, 9, opts)
+    ours = solve(pb, initial_state(pb))
+    state, info = solve_scipy_analytic(pb, initial_state(pb))
+    for s in pb.sensors:
+        et, er = transform_error(state.A[s.name], ours.state.A[s.name])
+        assert et < 2e-4 and er < 1e-4, (s.name, et, er)

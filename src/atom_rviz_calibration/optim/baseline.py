@@ -8,10 +8,10 @@ import time
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.sparse import lil_matrix
+from scipy.sparse import csr_matrix, lil_matrix
 
-from ..transforms import matrix_from_rotvec_trans, rotvec_trans_from_matrix
-from .residuals import State, evaluate
+from ..transforms import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_trans_from_matrix, skew
+from .residuals import apply_step, evaluate
 
 
 def _x_from_state(problem, state):
@@ -86,4 +86,67 @@ def solve_atom_style(problem, state0, ftol=1e-5, xtol=1e-5, gtol=1e-5, diff_step
     return _state_from_x(problem, res.x, state0), info
 
 
-__all__ = ["solve_atom_style", "State"]
+__all__ = ["solve_atom_style", "solve_scipy_analytic"]
+
+
+def _right_jacobian(w):
+    """SO(3) right Jacobian (3, 3): Exp(w + dw) ~= Exp(w) Exp(Jr(w) dw)."""
+    th = np.linalg.norm(w)
+    K = skew(w)
+    if th < 1e-8:
+        return np.eye(3) - 0.5 * K
+    return np.eye(3) - (1 - np.cos(th)) / th ** 2 * K + (th - np.sin(th)) / th ** 3 * (K @ K)
+
+
+def _maps(x6):
+    """(Jr (k, 3, 3), R^T (k, 3, 3)) for increments (k, 6): local -> parameter derivative maps."""
+    return (np.array([_right_jacobian(w) for w in x6[:, :3]]),
+            np.array([matrix_from_rotvec(w).T for w in x6[:, :3]]))
+
+
+def solve_scipy_analytic(problem, state0, ftol=1e-10, xtol=1e-10, gtol=1e-10):
+    """scipy ``least_squares`` (trf, lsmr) with this package's analytic Jacobian as a sparse matrix.
+
+    Parameters are increments ``x`` on ``state0`` (``A = A0 [R(w) | t]``), so the local
+    Jacobians are mapped with the SO(3) right Jacobian. For comparing solvers (bench only).
+    """
+    t0 = time.monotonic()
+    lay = problem.layout
+    G, C = lay.n_global, lay.n_local
+    six = [idx for idx in list(lay.atomic.values()) + [lay.pattern] if idx is not None]
+
+    def state_of(x):
+        return apply_step(problem, state0, x[:G], x[G:].reshape(C, 6) if C else None)
+
+    def fun(x):
+        return np.concatenate([b.r for b in evaluate(problem, state_of(x), moments=False)])
+
+    def jac(x):
+        blocks = evaluate(problem, state_of(x), jac=True, moments=False)
+        Mg = np.eye(G)
+        if six:
+            Jr, Rt = _maps(np.array([x[idx] for idx in six]))
+            for k, idx in enumerate(six):
+                Mg[np.ix_(idx[:3], idx[:3])], Mg[np.ix_(idx[3:], idx[3:])] = Jr[k], Rt[k]
+        Jrl, Rtl = _maps(x[G:].reshape(C, 6)) if C else (None, None)
+        rows, cols, vals, r0 = [], [], [], 0
+        for b in blocks:
+            m = len(b.r)
+            Jg = b.Jg @ Mg[np.ix_(b.gcols, b.gcols)]
+            rows.append(np.repeat(np.arange(r0, r0 + m), len(b.gcols)))
+            cols.append(np.tile(b.gcols, m))
+            vals.append(Jg.ravel())
+            if b.Jl is not None:
+                Jl = np.concatenate([np.einsum("ni,nij->nj", b.Jl[:, :3], Jrl[b.ci]),
+                                     np.einsum("ni,nij->nj", b.Jl[:, 3:], Rtl[b.ci])], axis=1)
+                rows.append(np.repeat(np.arange(r0, r0 + m), 6))
+                cols.append((G + 6 * b.ci[:, None] + np.arange(6)).ravel())
+                vals.append(Jl.ravel())
+            r0 += m
+        return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r0, G + 6 * C))
+
+    res = least_squares(fun, np.zeros(G + 6 * C), jac=jac, method="trf", tr_solver="lsmr", x_scale="jac",
+                        ftol=ftol, xtol=xtol, gtol=gtol)
+    info = {"elapsed": time.monotonic() - t0, "nfev": int(res.nfev), "njev": int(res.njev or 0),
+            "status": int(res.status), "message": res.message}
+    return state_of(res.x), info

@@ -1,4 +1,4 @@
-"""Typed errors of the optimiser (subclasses of the data layer's, when it exists)."""
+"""Typed errors of the optimiser; re-exports the data layer's DatasetError / SelectionError."""
 try:  # errors.py belongs to the data layer; keep working before it lands
     from ..errors import AtomError, DatasetError, SelectionError
 except ImportError:  # pragma: no cover

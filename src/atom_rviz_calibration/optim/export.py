@@ -82,7 +82,8 @@ def optimised_dataset(dataset, problem, state):
     for s in problem.sensors:
         t, q = trans_quat_from_matrix(state.A[s.name])
         for col in out["collections"].values():
-            tf = col.setdefault("transforms", {}).setdefault(s.atomic_key, {"parent": s.cal_parent, "child": s.cal_child})
+            tf = col.setdefault("transforms", {}).setdefault(s.atomic_key,
+                                                             {"parent": s.cal_parent, "child": s.cal_child})
             tf["trans"], tf["quat"] = t.tolist(), q.tolist()
         if s.name in problem.layout.intr:
             out["sensors"][s.name]["camera_info"] = cam.apply_to_camera_info(

@@ -15,7 +15,7 @@ from . import camera as cam
 from .errors import CalibrationError, DatasetError, SelectionError
 from .frames import chain_product, path_from_world, split_chain, tf_matrix
 from .moments import plane_moments
-from .observations import LIDAR_MODALITIES, camera_corners, lidar_points
+from .observations import camera_corners, lidar_points
 
 DEFAULT_SIGMA = {"rgb": 0.5, "lidar3d": 0.01, "lidar2d": 0.01, "depth": 0.01}
 UNITS = {"rgb": "px", "lidar3d": "m", "lidar2d": "m", "depth": "m"}
