@@ -204,8 +204,9 @@ def run(args, progress=None, stop=None):
     outputs, code = {}, {"converged": 0, "stopped": 130}.get(result.status, 1)
     try:
         if args.output_xacro:
-            write_urdf(dataset, problem, result.state, args.output_xacro, base_dir=folder)
+            how = write_urdf(dataset, problem, result.state, args.output_xacro, base_dir=folder)
             outputs["urdf"] = os.path.abspath(args.output_xacro)
+            outputs["urdf_written_as"] = how  # "edited": the description's text; "expanded": the URDF
         if args.output_json:
             write_dataset(optimised_dataset(dataset, problem, result.state), args.output_json, folder)
             outputs["json"] = os.path.abspath(args.output_json)

@@ -213,3 +213,32 @@ def test_evaluate_cli_bad_input(tmp_path, capsys):
     from atom_rviz_calibration import evaluate_cli
     assert evaluate_cli.main(["-json", str(tmp_path / "nope.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_remove_partial_detections(synth):
+    partial = [c for c, col in synth["dataset"]["collections"].items()
+               if len(col["labels"]["pattern_1"]["hand_camera"]["idxs"]) < 63]
+    assert partial  # the synthetic hand camera sometimes sees only part of the board
+    code, res = _run(synth, "-rpd")
+    assert code == 0 and set(partial) & set(res["dropped_collections"]) == set(partial)
+    assert not set(partial) & set(res["collections"])
+
+
+def test_output_xacro_from_a_macro_writes_the_expanded_urdf(synth):
+    pytest.importorskip("xacro")
+    text = urdf_text()
+    m = re.search(r'  <joint name="lidar3d_joint".*?</joint>\n', text, re.S)
+    body = m.group(0).replace('name="lidar3d_joint"', 'name="${sensor}_joint"')  # not literal: needs expanding
+    macro = ('  <xacro:macro name="lidar_mount" params="sensor">\n' + body + '  </xacro:macro>\n'
+             '  <xacro:lidar_mount sensor="lidar3d"/>\n')
+    xtext = text.replace('<robot name="synthetic">', '<robot name="synthetic" xmlns:xacro="http://www.ros.org/wiki/xacro">')
+    xtext = xtext.replace(m.group(0), macro)
+    (synth["dir"] / "robot.urdf.xacro").write_text(xtext)
+    synth["dataset"]["calibration_config"]["description_file"] = str(synth["dir"] / "robot.urdf.xacro")
+    out = synth["dir"] / "calibrated.urdf"
+    code, res = _run(synth, "-ox", str(out))
+    assert code == 0, res["message"]
+    ra = Robot(out.read_text())
+    t, _ = trans_quat_from_matrix(ra.joint_between("tripod_top", "lidar3d").origin)
+    assert np.allclose(t, res["sensors"]["lidar3d"]["transform"]["trans"], atol=1e-8)
+    assert "xacro:macro" not in out.read_text()
