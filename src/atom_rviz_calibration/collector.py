@@ -19,6 +19,8 @@ MSG_TYPES = {"rgb": "Image", "depth": "Image", "lidar3d": "PointCloud2", "lidar2
 LIDARS = ("lidar3d", "lidar2d")
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
+#: A message this many seconds older than its sensor's previous one means time jumped back.
+TIME_JUMP = 1.0
 
 
 class CollectError(AtomError):
@@ -144,7 +146,7 @@ class StillDetector:
         """
         if not signature:
             return False
-        if self._anchor is None or self._moved(self._anchor, signature):
+        if self._anchor is None or t < self._since or self._moved(self._anchor, signature):  # (time jumped back)
             self._anchor, self._since, self._armed = signature, t, True
             return False
         self._anchor = {**self._anchor, **{k: v for k, v in signature.items() if k not in self._anchor}}
@@ -232,8 +234,16 @@ class Collector:
         return Labelled(obs, labels, extra)
 
     def update(self, item):
-        """Keep ``item`` as the sensor's latest labelled message."""
+        """Keep ``item`` as the sensor's latest labelled message.
+
+        When time jumps back by more than :data:`TIME_JUMP` seconds (a bag played with ``--loop``,
+        a restarted simulator), every other sensor's message is from the "future" and is dropped,
+        so the sync check compares messages of the same pass.
+        """
         with self._latest_lock:
+            old = self._latest.get(item.obs.sensor)
+            if old is not None and item.stamp < old.stamp - TIME_JUMP:
+                self._latest.clear()
             self._latest[item.obs.sensor] = item
 
     def latest(self):

@@ -280,3 +280,13 @@ def test_depth_images_are_stored_unlabelled(tmp_path):
     assert d["collections"]["000"]["data"]["depth_cam"]["encoding"] == "16UC1"
     assert d["collections"]["000"]["labels"]["pattern_1"]["depth_cam"] == {"detected": False, "idxs": [],
                                                                           "idxs_limit_points": []}
+
+
+def test_time_jumping_back_drops_the_other_sensors_messages(tmp_path):
+    c = make_collector(tmp_path)
+    fill(c, STOPS[0], stamp=100.0)
+    obs = observations(STOPS[0], stamp=20.0)  # the bag started over
+    c.update(c.label(obs["hand_camera"]))
+    assert list(c.latest()) == ["hand_camera"]
+    ok, msg = c.save(nominal_lookup({}), {})
+    assert not ok and "no message yet on /world_camera/image_raw" in msg

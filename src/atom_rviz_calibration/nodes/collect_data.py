@@ -15,6 +15,7 @@ import collections
 import os
 import threading
 import time
+import traceback
 
 import cv2
 import numpy as np
@@ -112,6 +113,9 @@ class SensorWorker(threading.Thread):
                 item = self.node.collector.label(obs)
             except (AtomError, ValueError, cv2.error) as exc:
                 rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {exc}")
+                continue
+            except Exception:  # a labelling bug must not kill this sensor's worker for good
+                rospy.logerr_throttle(5.0, f"collect_data: labelling {self.sensor} failed:\n{traceback.format_exc()}")
                 continue
             self.node.collector.update(item)
             self.node.publish_labelled(item, msg)
