@@ -176,3 +176,18 @@ def test_scipy_with_the_analytic_jacobian_reaches_the_same_optimum():
     for s in pb.sensors:
         et, er = transform_error(state.A[s.name], ours.state.A[s.name])
         assert et < 2e-4 and er < 1e-4, (s.name, et, er)
+
+
+def test_initial_pattern_pose_from_the_lidar_plane_when_no_camera_sees_it():
+    from atom_rviz_calibration.optim.initial import initial_state as init
+    ds, clouds, truth = make_synthetic(4, seed=12, sensors=("lidar3d", "world_camera"))
+    pb = build_problem(ds, lambda c, s: clouds[(c, s)], Options(sensors=["lidar3d", "world_camera"]))
+    pb.sensors = [s for s in pb.sensors if s.name == "lidar3d"]  # as if no camera saw the board
+    st = init(pb)
+    for c in range(len(pb.collections)):
+        n_est, n_true = st.B[c][:3, 2], truth["pattern"][c][:3, 2]
+        assert np.degrees(np.arccos(np.clip(n_est @ n_true, -1, 1))) < 3.0
+        centre = np.array([0.4, 0.3, 0.0])  # the board's centre in the pattern frame (9x7 corners, 0.1 m)
+        p_est = st.B[c][:3, :3] @ centre + st.B[c][:3, 3]
+        p_true = truth["pattern"][c][:3, :3] @ centre + truth["pattern"][c][:3, 3]
+        assert np.linalg.norm(p_est - p_true) < 0.2  # rough: the rings cover part of the board
