@@ -18,7 +18,7 @@ import numpy as np
 import rospy
 import rostest
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import InteractiveMarkerFeedback
+from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
@@ -113,6 +113,11 @@ class TestCollectData(unittest.TestCase):
         lidar = c["labels"]["pattern_1"]["lidar3d"]
         self.assertTrue(lidar["detected"], r.message)
         self.assertGreaterEqual(len(lidar["idxs"]), 200)
+        # the seed marker follows the board: it sits at the detected centre, not where it was put
+        centre = SIM.board_centre("lidar3d", st.joints, st.T_world_pattern)
+        init = rospy.wait_for_message("/data_labeler/update_full", InteractiveMarkerInit, timeout=10)
+        p = {m.name: m.pose.position for m in init.markers}["lidar3d"]
+        self.assertLess(np.linalg.norm(np.array([p.x, p.y, p.z]) - centre), 0.05)
         folder = rospy.get_param("~output")
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["hand_camera"]["data_file"])))
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["lidar3d"]["data_file"])))
