@@ -191,3 +191,56 @@ def test_initial_pattern_pose_from_the_lidar_plane_when_no_camera_sees_it():
         p_est = st.B[c][:3, :3] @ centre + st.B[c][:3, 3]
         p_true = truth["pattern"][c][:3, :3] @ centre + truth["pattern"][c][:3, 3]
         assert np.linalg.norm(p_est - p_true) < 0.2  # rough: the rings cover part of the board
+
+
+def _depth_dataset(n=4, seed=21):
+    """The synthetic robot plus a depth camera next to the world camera (uint16 mm images)."""
+    from atom_rviz_calibration.optim import synthetic as sy
+    from atom_rviz_calibration.transforms import invert, perturb, trans_quat_from_matrix, transform
+    ds, clouds, truth = make_synthetic(n, seed=seed, sensors=("world_camera", "hand_camera"))
+    rng = np.random.default_rng(seed)
+    nominal = transform(t=[0.0, 0.1, 0.1])
+    true = perturb(nominal, 0.03, 0.05, rng)
+    info = dict(sy.INFO, D=[0.0] * 5, height=120, width=160, K=[150.0, 0, 80.0, 0, 150.0, 60.0, 0, 0, 1])
+    K = np.array(info["K"]).reshape(3, 3)
+    from atom_rviz_calibration.patterns import Pattern
+    pattern = Pattern(sy.PATTERN)
+    images = {}
+    v, u = np.indices((120, 160))
+    rays = np.column_stack([(u.ravel() - K[0, 2]) / K[0, 0], (v.ravel() - K[1, 2]) / K[1, 1], np.ones(u.size)])
+    for i, (c, col) in enumerate(sorted(ds["collections"].items())):
+        T_cam_b = invert(transform(t=[0, 0, 1.2]) @ true @ transform(sy.OPTICAL)) @ truth["pattern"][i]
+        n_, d_ = T_cam_b[:3, 2], T_cam_b[:3, 2] @ T_cam_b[:3, 3]
+        z = d_ / (rays @ n_)
+        X = (rays * z[:, None] - T_cam_b[:3, 3]) @ T_cam_b[:3, :3]
+        on = (z > 0) & pattern.contains(X[:, :2])
+        img = np.where(on, np.round(z * 1000), 0).astype(np.uint16).reshape(120, 160)
+        images[c] = img
+        mask = on.reshape(120, 160)
+        inner = mask.copy()
+        inner[1:-1, 1:-1] = mask[1:-1, 1:-1] & mask[:-2, 1:-1] & mask[2:, 1:-1] & mask[1:-1, :-2] & mask[1:-1, 2:]
+        border = mask & ~inner
+        col["labels"]["pattern_1"]["depth_camera"] = {
+            "detected": bool(mask.any()), "idxs": np.flatnonzero(mask.ravel())[::3].tolist(),
+            "idxs_limit_points": np.flatnonzero(border.ravel()).tolist()}
+        col["data"]["depth_camera"] = {"data_file": f"depth_{c}.png", "height": 120, "width": 160}
+        t, q = trans_quat_from_matrix(nominal)
+        col["transforms"]["tripod_top-depth_camera_link"] = {"trans": t.tolist(), "quat": q.tolist(),
+                                                             "parent": "tripod_top", "child": "depth_camera_link"}
+        t, q = trans_quat_from_matrix(transform(sy.OPTICAL))
+        col["transforms"]["depth_camera_link-depth_optical"] = {"trans": t.tolist(), "quat": q.tolist()}
+    chain = ["world-base_link", "base_link-tripod_top", "tripod_top-depth_camera_link",
+             "depth_camera_link-depth_optical"]
+    ds["sensors"]["depth_camera"] = {"_name": "depth_camera", "modality": "depth", "parent": "depth_optical",
+                                     "calibration_parent": "tripod_top", "calibration_child": "depth_camera_link",
+                                     "camera_info": info, "chain": [{"key": k} for k in chain]}
+    return ds, images, true
+
+
+def test_depth_sensor_recovery():
+    ds, images, true = _depth_dataset()
+    pb = build_problem(ds, lambda c, s: images[c], Options(sensor_sigma={"depth_camera": 0.002}))
+    assert pb.sensor("depth_camera").units == "m"
+    res = solve(pb, initial_state(pb))
+    et, er = transform_error(res.state.A["depth_camera"], true)
+    assert et < 0.004 and er < np.deg2rad(0.3), (et, np.rad2deg(er))
