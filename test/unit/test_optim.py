@@ -244,3 +244,18 @@ def test_depth_sensor_recovery():
     res = solve(pb, initial_state(pb))
     et, er = transform_error(res.state.A["depth_camera"], true)
     assert et < 0.004 and er < np.deg2rad(0.3), (et, np.rad2deg(er))
+
+
+@pytest.mark.parametrize("model,d", [("plumb_bob", [-0.05, 0.02, 0.0005, -0.0003, 0.001]),
+                                     ("rational_polynomial", [0.01, -0.002, 0.0005, 1e-4, 0.001, 0.002, -0.001, 5e-4])])
+def test_numpy_projection_equals_opencv(model, d):
+    import cv2
+    from atom_rviz_calibration.optim import camera as cam
+    rng = np.random.default_rng(0)
+    P = np.column_stack([rng.uniform(-1, 1, 40), rng.uniform(-1, 1, 40), rng.uniform(1, 3, 40)])
+    vec = np.r_[600.0, 610.0, 320.0, 240.0, d]
+    uv, Jp, Jk = cam.project(P, model, vec, jacobian=True)
+    ref, J = cv2.projectPoints(P.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), cam.camera_matrix(vec), vec[4:])
+    J = J.reshape(40, 2, -1)
+    assert np.allclose(uv, ref.reshape(-1, 2), atol=1e-9)
+    assert np.allclose(Jp, J[:, :, 3:6], atol=1e-9) and np.allclose(Jk, J[:, :, 6:6 + len(vec)], atol=1e-9)
