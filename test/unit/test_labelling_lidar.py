@@ -91,3 +91,20 @@ def test_bad_inputs_give_not_detected():
     scan = SIM.scan(s.joints, s.T_world_pattern, 0.01, np.random.default_rng(0))
     assert label_scan(scan["ranges"], a0, inc, [0.0, 15.0], p)["detected"] is False
     assert label_scan(scan["ranges"], a0, inc, [1.0], p)["detected"] is False
+
+
+@pytest.mark.parametrize("seed", [0, 1, 4])
+def test_default_seed_finds_the_board_not_the_floor(seed):
+    """collect_data's default seed (2, 0, 0) at the first stop sits between the board and the
+    floor: the floor (larger than the board) is set aside, the whole board is found."""
+    sim = DemoSim(seed)
+    stop = scenario(1, seed, sim.pattern)[0]
+    c = sim.cloud(stop.joints, stop.T_world_pattern, 0.01, np.random.default_rng(0))
+    res = label_cloud(c["points"], c["ring"], [2.0, 0.0, 0.0], sim.pattern)
+    assert res["detected"]
+    p, r = _pr(res["idxs"], c["on_board"])
+    assert p >= 0.95 and r >= 0.95, (p, r)
+    a0, inc = LIDAR2D["angle_min"], LIDAR2D["angle_increment"]
+    scan = sim.scan(stop.joints, stop.T_world_pattern, 0.01, np.random.default_rng(0))
+    res2 = label_scan(scan["ranges"], a0, inc, [2.0, 0.0, 0.0], sim.pattern)
+    assert res2["detected"] and _pr(res2["idxs"], scan["on_board"]) == (1.0, 1.0)

@@ -26,6 +26,9 @@ Y_RANGE = (-0.6, 0.6)  # m: board centre to the side
 LEAN = 0.55  # rad: the board leans back / forwards up to this (the 2D LiDAR's height and tilt need it)
 TURN = 0.6   # rad: the board turns left / right up to this about its vertical axis
 N_EASY = 4   # the first stops are full, moderate views for every sensor (quick tests use them)
+# The first stop's board centre (x, y in world): about 2 m straight ahead of both LiDARs, where
+# collect_data's default seed (2, 0, 0) in each LiDAR's frame finds it; the seeds then follow.
+FIRST_CENTRE = (2.05, -0.1)
 _VIEWPOINT = np.array([0.45, 0.40, 0.75])  # the board's printed face turns towards this point
 _SHOULDER = np.array([-0.1, 0.0, 0.50])   # lift joint position in world (pan axis at x=-0.1, y=0)
 _L1, _L2, _WRIST_TO_CAM = 0.45, 0.40, 0.14
@@ -153,7 +156,7 @@ def scenario(n_stops, seed=0, pattern=None):
             centre = (rng.uniform(*X_RANGE), rng.uniform(*Y_RANGE))
         bottom = rng.uniform(0.75, 0.95) if kind == "high" else rng.uniform(0.12, 0.22)
         if easy:  # the first stops: every sensor sees the whole board, from moderate angles
-            centre = (0.5 * (centre[0] + 1.55), 0.5 * centre[1])
+            centre = FIRST_CENTRE if i == 0 else (0.5 * (centre[0] + 1.55), 0.5 * centre[1])
         T = board_pose(centre, _VIEWPOINT, rng, pattern, bottom, spread=0.4 if easy else 1.0)
         joints = dict(PARKED) if kind == "no_hand" else _arm_for(T, pattern, rng)
         stops.append(Stop(joints=joints, T_world_pattern=T, kind=kind))

@@ -1,9 +1,11 @@
 """3D LiDAR labelling: the board's points in a cloud, near a seed point that follows the board.
 
 Steps: points within ``radius`` of the seed; a seeded RANSAC plane whose samples come from the
-points closest to the seed (within half the board's width, else the 30 nearest) (so the floor or a wall in the same sphere cannot win); the plane's
-inliers that are connected to the seed (link distance from the ring spacing at that range) and
-no larger than the board; per ring, the first and last board point in azimuth (limit points);
+points closest to the seed (within half the board's width, else the 30 nearest), so the floor or
+a wall in the same sphere cannot win; the plane's inliers within ``radius`` + 1.2 half-diagonals
+that are connected to the seed (link distance from the ring spacing at that range), rejected
+when larger than the board (a floor or wall seen through the sphere: its points are set aside
+and RANSAC runs again, up to :data:`MAX_PLANES` times); per ring, the first and last board point in azimuth (limit points);
 the new seed is the board points' centroid. Pure Python; never imports rospy.
 """
 import numpy as np
@@ -13,6 +15,7 @@ from scipy.spatial import cKDTree
 
 MIN_POINTS = 10
 MIN_RINGS = 2
+MAX_PLANES = 3
 _NONE = {"detected": False, "idxs": [], "idxs_limit_points": [], "plane": [0.0, 0.0, 0.0, 0.0],
          "centre": [0.0, 0.0, 0.0]}
 
@@ -34,24 +37,70 @@ def rings_from_elevation(points, tolerance_deg=0.5):
 
 
 def _ransac(pts, core, threshold, rng, iterations=150):
-    best, best_n = None, -1
-    for _ in range(iterations):
-        a, b, c = pts[rng.choice(core, 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        norm = np.linalg.norm(n)
-        if norm < 1e-9:
-            continue
-        n /= norm
-        count = np.count_nonzero(np.abs((pts - a) @ n) < threshold)
-        if count > best_n:
-            best, best_n = (n, a), count
-    return best
+    """Best plane ``(normal (3,), point (3,))`` of ``iterations`` triplets drawn from ``core``
+    (vectorised: all hypotheses scored at once), or None."""
+    if len(core) < 3:
+        return None
+    tri = pts[core[rng.integers(0, len(core), size=(iterations, 3))]]  # (k, 3, 3); repeats are degenerate
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    norms = np.linalg.norm(normals, axis=1)
+    ok = norms > 1e-9
+    if not np.any(ok):
+        return None
+    normals, origins = normals[ok] / norms[ok, None], tri[ok, 0]
+    counts = np.count_nonzero(np.abs(pts @ normals.T - np.sum(normals * origins, axis=1)) < threshold, axis=0)
+    best = int(np.argmax(counts))
+    return normals[best], origins[best]
 
 
 def _fit_plane(pts):
     c = pts.mean(axis=0)
     n = np.linalg.svd(pts - c, full_matrices=False)[2][2]
     return n, c
+
+
+def _board_candidate(pts, dist, excluded, seed, pattern, radius, threshold, rng):
+    """One RANSAC round: ``(board indices, None)``, or ``(None, indices of a plane larger than the
+    board)`` to set aside, or ``(None, None)`` when nothing plane-like is near the seed."""
+    x0, x1, y0, y1 = pattern.extent
+    half_diag = 0.5 * np.hypot(x1 - x0, y1 - y0)
+    near = np.flatnonzero((dist < radius) & ~excluded)
+    if len(near) < MIN_POINTS:
+        return None, None
+    core = np.flatnonzero(dist[near] < 0.5 * min(x1 - x0, y1 - y0))
+    if len(core) < MIN_POINTS:  # seed off the hit part (e.g. only the board's edge is scanned)
+        core = np.argsort(dist[near])[:3 * MIN_POINTS]
+    P = pts[near]
+    best = _ransac(P, core, threshold, rng)
+    if best is None:
+        return None, None
+    n, a = best
+    n, a = _fit_plane(P[np.abs((P - a) @ n) < threshold])
+    # the plane's inliers in a larger sphere: the whole board even from an off-centre seed, and
+    # enough of a floor or wall to see that it is larger than the board
+    wide = np.flatnonzero((dist < radius + 1.2 * half_diag) & ~excluded)
+    for _ in range(2):  # the plane from the seed's sphere, then refitted on the whole component
+        inl = wide[np.abs((pts[wide] - a) @ n) < threshold]
+        if len(inl) < MIN_POINTS:
+            return None, None
+        Q = pts[inl]
+        # connectivity: a link a bit longer than the gap between rings at this range
+        link = float(np.clip(1.7 * np.median(np.linalg.norm(Q, axis=1)) * np.deg2rad(2.0), 0.05, 0.3))
+        pairs = cKDTree(Q).query_pairs(link, output_type="ndarray")
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(inl), len(inl)))
+        _, comp = connected_components(graph, directed=False)
+        start = int(np.argmin(np.linalg.norm(Q - seed, axis=1)))
+        if np.linalg.norm(Q[start] - seed) > radius:
+            return None, None
+        board = inl[comp == comp[start]]
+        if len(board) < MIN_POINTS:
+            return None, None
+        n, a = _fit_plane(pts[board])
+    B = pts[board]
+    axes = np.linalg.svd(B - B.mean(axis=0), full_matrices=False)[2][:2]
+    if np.max(np.ptp((B - B.mean(axis=0)) @ axes.T, axis=0)) > 2 * half_diag * 1.15:
+        return None, board  # larger than the board: a floor or a wall
+    return board, None
 
 
 def label_cloud(points, rings, seed, pattern, radius=None, threshold=0.03, rng_seed=0):
@@ -86,43 +135,24 @@ def label_cloud(points, rings, seed, pattern, radius=None, threshold=0.03, rng_s
         return _none(seed)
     seed = seed[:3]
     x0, x1, y0, y1 = pattern.extent
-    half_diag = 0.5 * np.hypot(x1 - x0, y1 - y0)
-    radius = 1.25 * half_diag if radius is None else float(radius)
+    radius = 0.625 * np.hypot(x1 - x0, y1 - y0) if radius is None else float(radius)
     finite = np.all(np.isfinite(pts), axis=1)
     dist = np.where(finite, np.linalg.norm(np.where(finite[:, None], pts, 0.0) - seed, axis=1), np.inf)
-    near = np.flatnonzero(dist < radius)
-    if len(near) < MIN_POINTS:
-        return _none(seed)
-    core = np.flatnonzero(dist[near] < 0.5 * min(x1 - x0, y1 - y0))
-    if len(core) < MIN_POINTS:  # seed off the hit part (e.g. only the board's edge is scanned)
-        core = np.argsort(dist[near])[:3 * MIN_POINTS]
-    P = pts[near]
-    best = _ransac(P, core, threshold, np.random.default_rng(rng_seed))
-    if best is None:
-        return _none(seed)
-    n, a = best
-    inl = np.abs((P - a) @ n) < threshold
-    n, a = _fit_plane(P[inl])
-    inl = np.flatnonzero(np.abs((P - a) @ n) < threshold)
-    if len(inl) < MIN_POINTS:
-        return _none(seed)
-    # connectivity: a link a bit longer than the gap between rings at this range
-    rng_m = float(np.median(np.linalg.norm(P[inl], axis=1)))
-    link = float(np.clip(1.7 * rng_m * np.deg2rad(2.0), 0.05, 0.3))
-    pairs = cKDTree(P[inl]).query_pairs(link, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(inl), len(inl)))
-    _, comp = connected_components(graph, directed=False)
-    start = np.argmin(np.linalg.norm(P[inl] - seed, axis=1))
-    board = near[inl[comp == comp[start]]]
-    if len(board) < MIN_POINTS:
+    rng = np.random.default_rng(rng_seed)
+    excluded = np.zeros(len(pts), dtype=bool)
+    board = None
+    for _ in range(MAX_PLANES):  # sequential RANSAC: a floor / wall found first is set aside
+        found, plane_points = _board_candidate(pts, dist, excluded, seed, pattern, radius, threshold, rng)
+        if found is not None:
+            board = found
+            break
+        if plane_points is None:
+            return _none(seed)
+        excluded[plane_points] = True
+    if board is None:
         return _none(seed)
     B = pts[board]
-    # no larger than the board: spread along the plane's principal axes
     c = B.mean(axis=0)
-    axes = np.linalg.svd(B - c, full_matrices=False)[2][:2]
-    span = np.ptp((B - c) @ axes.T, axis=0)
-    if np.max(span) > 2 * half_diag * 1.15:
-        return _none(seed)
     ring_ids = rings_from_elevation(pts) if rings is None else np.asarray(rings).ravel()
     br = ring_ids[board]
     if len(np.unique(br)) < MIN_RINGS:
