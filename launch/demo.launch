@@ -6,7 +6,7 @@
   <arg name="rviz" default="true"/>
   <arg name="output" default="/tmp/atom_demo"/>  <!-- everything the run writes -->
   <arg name="seed" default="0"/>                     <!-- simulator noise and true-robot seed -->
-  <arg name="config" default="$(find atom_rviz_calibration)/demo/calibration/config.yml"/>
+  <arg name="config" default="$(find atom_rviz_calibration)/calibration/config.yml"/>
 
   <include file="$(find atom_rviz_calibration)/launch/demo_backend.launch">
     <arg name="config" value="$(arg config)"/>

@@ -5,7 +5,7 @@
   <arg name="output" default="/tmp/atom_demo"/>
   <arg name="seed" default="0"/>
   <arg name="collections" default="24"/>             <!-- collections to take (at least 20) -->
-  <arg name="config" default="$(find atom_rviz_calibration)/demo/calibration/config.yml"/>
+  <arg name="config" default="$(find atom_rviz_calibration)/calibration/config.yml"/>
 
   <include file="$(find atom_rviz_calibration)/launch/demo.launch">
     <arg name="rviz" value="false"/>
