@@ -54,11 +54,17 @@ def _grey(image):
     return image.astype(np.uint8)
 
 
-def _refine(grey, pts, spacing):
-    """cornerSubPix with a window of about a third of the square's size in pixels."""
-    half = int(np.clip(spacing / 3.0, 2, 10))
-    pts = np.ascontiguousarray(pts, dtype=np.float32).reshape(-1, 1, 2)
-    return cv2.cornerSubPix(grey, pts, (half, half), (-1, -1), _SUBPIX).reshape(-1, 2)
+def _refine(grey, pts, local, factor):
+    """cornerSubPix per corner with a window half-size of ``factor`` x its shortest distance to a
+    neighbouring corner (``local``, (n,) px; oblique views shrink one direction), grouped by
+    window size. Returns the refined points (n, 2) and the half-sizes (n,)."""
+    halves = np.clip((factor * np.asarray(local)).astype(int), 2, 12)
+    ref = np.asarray(pts, dtype=np.float32).copy()
+    for half in np.unique(halves):
+        sel = halves == half
+        ref[sel] = cv2.cornerSubPix(grey, np.ascontiguousarray(ref[sel]).reshape(-1, 1, 2), (int(half), int(half)),
+                                    (-1, -1), _SUBPIX).reshape(-1, 2)
+    return ref, halves
 
 
 def _result(ids, pts):
@@ -115,9 +121,15 @@ def detect_corners(image, pattern, K=None, D=None):
         found, pts = cv2.findChessboardCorners(grey, (nx, ny), flags=flags)
         if not found or pts is None or len(pts) != nx * ny:
             return none
-        pts = pts.reshape(-1, 2)
-        spacing = np.median(np.linalg.norm(np.diff(pts.reshape(ny, nx, 2), axis=1), axis=2))
-        pts = _refine(grey, pts, spacing)
+        grid = pts.reshape(ny, nx, 2).astype(float)
+        local = np.full((ny, nx), np.inf)
+        dx = np.linalg.norm(np.diff(grid, axis=1), axis=2)  # (ny, nx - 1)
+        dy = np.linalg.norm(np.diff(grid, axis=0), axis=2)  # (ny - 1, nx)
+        local[:, :-1] = np.minimum(local[:, :-1], dx)
+        local[:, 1:] = np.minimum(local[:, 1:], dx)
+        local[:-1, :] = np.minimum(local[:-1, :], dy)
+        local[1:, :] = np.minimum(local[1:, :], dy)
+        pts, _ = _refine(grey, grid.reshape(-1, 2), local.ravel(), 0.4)
         pts = _canonical_chessboard(grey, pts, nx, ny)
         return _result(np.arange(nx * ny), pts)
     if pattern.type != "charuco":
@@ -192,12 +204,7 @@ def _refine_charuco(grey, pattern, ids, pts):
     step = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], dtype=float) * pattern.size
     nb = cv2.perspectiveTransform((obj[:, None, :] + step[None]).reshape(-1, 1, 2), H).reshape(len(obj), 4, 2)
     local = np.linalg.norm(nb - pts[:, None, :], axis=2).min(axis=1)
-    halves = np.clip((0.33 * local).astype(int), 2, 12)
-    ref = pts.astype(np.float32).copy()
-    for half in np.unique(halves):
-        sel = halves == half
-        ref[sel] = cv2.cornerSubPix(clean, np.ascontiguousarray(pts[sel], np.float32).reshape(-1, 1, 2),
-                                    (int(half), int(half)), (-1, -1), _SUBPIX).reshape(-1, 2)
+    ref, halves = _refine(clean, pts, local, 0.33)
     moved = np.linalg.norm(ref - pts, axis=1) > 0.25 * local  # a refinement that ran away
     ref[moved] = pts[moved]
     return ref, halves
