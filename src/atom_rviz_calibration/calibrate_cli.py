@@ -237,6 +237,8 @@ def main(argv=None):
         print(report.sensor_table(res))
         if args.verbose:
             print(report.collection_table(res))
+        for w in res.get("warnings", []):
+            print(f"warning: {w}")
         for o in res["outliers"][:10]:
             print(f"outlier: collection {o['collection']} sensor {o['sensor']}: normalised RMS "
                   f"{o['normalised_rms']:.1f} ({o['n_above_3sigma']} of {o['n_residuals']} residuals beyond 3 sigma)")

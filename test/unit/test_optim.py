@@ -259,3 +259,14 @@ def test_numpy_projection_equals_opencv(model, d):
     J = J.reshape(40, 2, -1)
     assert np.allclose(uv, ref.reshape(-1, 2), atol=1e-9)
     assert np.allclose(Jp, J[:, :, 3:6], atol=1e-9) and np.allclose(Jk, J[:, :, 6:6 + len(vec)], atol=1e-9)
+
+
+def test_collections_seen_by_the_2d_lidar_only_are_reported_not_fatal():
+    ds, clouds, truth = make_synthetic(8, seed=3, sensors=("world_camera", "hand_camera", "lidar2d"))
+    for c in ("002", "005"):
+        for cam in ("world_camera", "hand_camera"):
+            ds["collections"][c]["labels"]["pattern_1"][cam] = {"detected": False, "idxs": []}
+    pb = build_problem(ds, None, Options(use_incomplete_collections=True))
+    res = solve(pb, initial_state(pb))
+    assert res.status == "converged"
+    assert res.warnings and "002" in res.warnings[0] and "005" in res.warnings[0]

@@ -73,7 +73,8 @@ def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extr
     out = {"status": result.status, "message": result.message, "iterations": result.iterations,
            "elapsed": result.elapsed, "sensors": sensors, "collections": table, "outliers": outliers,
            "outputs": {"urdf": None, "json": None}, "dropped_collections": dict(problem.dropped),
-           "anchored_sensor": problem.anchored_sensor, "loss": problem.options.loss}
+           "anchored_sensor": problem.anchored_sensor, "loss": problem.options.loss,
+           "warnings": list(getattr(result, "warnings", []))}
     out["outputs"].update(outputs or {})
     out.update(extra or {})
     return out

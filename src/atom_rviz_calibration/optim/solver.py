@@ -35,6 +35,7 @@ class SolveResult:
     iterations: int
     elapsed: float
     history: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
 
 
 def sensor_rms(problem, blocks):
@@ -82,8 +83,15 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     if progress:
         progress(history[-1])
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
+    warnings = []
     if check_gauge:
         check_observability(problem, ne)
+    if lay.n_local:
+        rank = normal.reduced(ne, 0.0)[3]
+        weak = [problem.collections[i] for i in np.flatnonzero(rank < 6)]
+        if weak:  # harmless for the sensors (marginalised exactly), but say so
+            warnings.append(f"pattern pose not fully observed in collections {', '.join(weak[:10])}"
+                            f"{' ...' if len(weak) > 10 else ''} (e.g. seen by a 2D LiDAR only)")
     lam, status, message, it = 1e-4, None, "", 0
     while status is None:
         if should_stop and should_stop():
@@ -121,4 +129,4 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
             progress(history[-1])
         if status is None:
             ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
-    return SolveResult(state, status, message, it, time.monotonic() - t0, history)
+    return SolveResult(state, status, message, it, time.monotonic() - t0, history, warnings)
