@@ -139,3 +139,22 @@ def test_floating_description_changes_only_the_named_joints():
                      "lidar_joint": "floating"}
     with pytest.raises(InitialEstimateError, match="no joint"):
         floating_description(URDF, ["nope"])
+
+
+def test_xacro_source_is_edited_in_place_and_still_expands(tmp_path):
+    pytest.importorskip("xacro")
+    xacro_text = URDF.replace('<robot name="r">', '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">\n'
+                              '  <xacro:property name="arm_h" value="1"/>').replace(
+        '<origin xyz="0 0 1" rpy="0 0 0"/><axis', '<origin xyz="0 0 ${arm_h}" rpy="0 0 0"/><axis')
+    src = tmp_path / "r.urdf.xacro"
+    src.write_text(xacro_text)
+    p = SensorPoses(Robot.from_file(str(src)), SENSORS)
+    T = random_pose()
+    p.set_pose("cam", T)
+    out = save_initial_estimate(p, xacro_text, default_output_path(str(src)))
+    assert out == str(tmp_path / "r_initial_estimate.urdf.xacro")
+    text = open(out).read()
+    assert '<xacro:property name="arm_h" value="1"/>' in text and "${arm_h}" in text
+    saved = Robot.from_file(out)
+    assert np.allclose(saved.joints["cam_joint"].origin, T, atol=1e-7)
+    assert np.allclose(saved.joints["arm"].origin, tf.matrix_from_xyz_rpy([0, 0, 1], [0, 0, 0]))
