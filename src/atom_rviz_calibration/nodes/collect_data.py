@@ -29,6 +29,7 @@ from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionRespons
                                        GetDatasetResponse, SaveCollection, SaveCollectionResponse)
 
 from .. import collector as col
+from ..dataset import DatasetStore
 from ..errors import AtomError
 from ..patterns import Pattern
 from . import ros_conversions as rc
@@ -125,8 +126,6 @@ class CollectDataNode:
     """The node; see the module docstring."""
 
     def __init__(self):
-        from ..dataset import DatasetStore
-        self.DatasetStore = DatasetStore
         self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
         world = self.cfg["world_link"]
@@ -154,7 +153,7 @@ class CollectDataNode:
         self.listener = tf2_ros.TransformListener(self.buffer)
         self.joint_history = collections.deque(maxlen=400)
         self._joint_lock = threading.Lock()
-        self.pubs, self.workers, self.subs = {}, {}, []
+        self.pubs, self.workers, self.subs, self.info_topics = {}, {}, [], {}
         for s, c in sensors.items():
             mtype = {"rgb": Image, "depth": Image, "lidar3d": PointCloud2, "lidar2d": LaserScan}[c["modality"]]
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
@@ -163,7 +162,7 @@ class CollectDataNode:
             self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self.workers[s].push, queue_size=1,
                                               buff_size=2 ** 24))
             if c["modality"] in ("rgb", "depth"):
-                info = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
+                info = self.info_topics[s] = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
                 self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
         self.subs.append(rospy.Subscriber("/joint_states", JointState, self._on_joints, queue_size=50))
         self._make_seed_markers()
@@ -280,11 +279,16 @@ class CollectDataNode:
         for s in new:
             self.sensors_section[s]["camera_info"] = rc.camera_info_to_dict(self.camera_info[s])
             self.camera_info_known.add(s)
-        self.collector.store = self.DatasetStore(self.output, self.cfg, self.sensors_section,
+        self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
                                                  {n: p.to_json() for n, p in self.patterns.items()})
 
     # ------------------------------------------------------------------------------ services
     def save(self):
+        missing = [f"no CameraInfo yet on {self.info_topics[s]} (sensor {s}; the calibration needs its intrinsics)"
+                   for s in self.info_topics if s not in self.camera_info]
+        if missing:
+            _, problems = self.collector.sync_problems()
+            return False, "not saved: " + "; ".join([p for p in problems if p.startswith("no message")] + missing)
         with self.collector.lock:
             self._refresh_store()
         # a labelling worker may lag a frame behind under load: give it ~sync_wait s to catch up
