@@ -3,7 +3,7 @@
      set_initial_estimate (run_robot_state_publisher:=true publishes the nominal description). -->
 <launch>
   <arg name="config" default="$(find atom_rviz_calibration)/demo/calibration/config.yml"/>
-  <arg name="output" default="$(env HOME)/.ros/atom_dataset"/>  <!-- dataset folder -->
+  <arg name="output" default=""/>  <!-- dataset folder; "": $ROS_HOME/atom_dataset (~/.ros/atom_dataset) -->
   <arg name="bag_file" default=""/>
   <arg name="use_sim_time" default="$(eval bag_file != '')"/>
   <arg name="auto_save" default="false"/>
