@@ -17,7 +17,7 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Image, JointState, PointCloud2
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 from atom_rviz_calibration.demo.scenario import scenario
@@ -123,6 +123,16 @@ class TestCollectData(unittest.TestCase):
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["lidar3d"]["data_file"])))
         self.assertIn("tripod_top-lidar3d_base_link", c["transforms"])
         self.assertIn("shoulder_pan_joint", c["joints"])
+
+    def test_1b_labelled_visualisation(self):
+        img = rospy.wait_for_message("/collect_data/hand_camera/labelled", Image, timeout=20)
+        self.assertEqual((img.width, img.height, img.encoding), (640, 480, "bgr8"))
+        widths, deadline = [], time.time() + 15
+        while time.time() < deadline and not (widths and widths[-1] > 100):
+            cloud = rospy.wait_for_message("/collect_data/lidar3d/labelled", PointCloud2, timeout=20)
+            self.assertEqual([f.name for f in cloud.fields], ["x", "y", "z", "label"])
+            widths.append(cloud.width)
+        self.assertGreater(widths[-1], 100, widths)  # board points, while the seed finds the board
 
     def test_2_delete_001(self):
         while len(self.dataset()["collections"]) < 2:
