@@ -108,7 +108,11 @@ def test_perfect_labels_noise_level(tmp_path):
                      for c in col["labels"]["pattern_1"][s]["idxs"]]
         assert "data_file" not in col["data"]["hand_camera"]  # perfect: no rendering
         lab3 = col["labels"]["pattern_1"]["lidar3d"]
-        assert lab3["detected"] and len(lab3["idxs"]) == col["data"]["lidar3d"]["width"]
+        cloud = read_pcd(os.path.join(os.path.dirname(paths["dataset"]), col["data"]["lidar3d"]["data_file"]))
+        if lab3["detected"]:  # perfect: the cloud is the board's hits, every point labelled
+            assert len(lab3["idxs"]) == col["data"]["lidar3d"]["width"] == len(cloud["x"])
+        else:  # the labeller's rules: >= 10 points on >= 2 rings
+            assert len(cloud["x"]) < 10 or len(np.unique(cloud["ring"])) < 2
     sd = np.std(np.array(errs), axis=0)
     assert np.all(np.abs(sd - 0.5) < 0.05), sd
 

@@ -3,8 +3,8 @@
 Geometry (``world`` = ``base_link``; x forward, z up): the board's centre stands 1.0-2.1 m in
 front of the robot, |y| <= 0.6 m, its lower edge 0.12-0.22 m above the floor so the 2D LiDAR's
 scan plane (0.40 m) cuts it, its printed face turned towards a point between the arm and the
-tripod, leaning back/forwards up to 0.55 rad and turned up to 0.6 rad (varied plane normals are
-what make the 2D LiDAR's height, roll and pitch observable). The arm points the hand camera at
+tripod, leaning back/forwards by 0.35-0.65 rad and turned by 0.2-0.65 rad (varied plane normals
+are what make the 2D LiDAR's height, roll and pitch observable). The arm points the hand camera at
 the board from 0.55-1.45 m, as close as it reaches (analytic IK of the planar lift/elbow/wrist
 chain, pan towards the board). The first :data:`N_EASY` stops are full views for every sensor
 from moderate angles. Later stops include partial ones on purpose: ``"no_hand"`` (arm parked,
@@ -23,8 +23,10 @@ KINDS = ("all", "no_hand", "high", "side")
 _KIND_P = (0.76, 0.08, 0.08, 0.08)
 X_RANGE = (1.0, 2.1)  # m: board centre ahead of the robot
 Y_RANGE = (-0.6, 0.6)  # m: board centre to the side
-LEAN = 0.55  # rad: the board leans back / forwards up to this (the 2D LiDAR's height and tilt need it)
-TURN = 0.6   # rad: the board turns left / right up to this about its vertical axis
+LEAN_MIN, TURN_MIN = 0.35, 0.2  # rad: smallest lean / turn magnitudes (a face-on board tells the
+#                                 2D LiDAR nothing about its height)
+LEAN = 0.65  # rad: the board leans back / forwards up to this (the 2D LiDAR's height and tilt need it)
+TURN = 0.65  # rad: the board turns left / right up to this about its vertical axis
 N_EASY = 4   # the first stops are full, moderate views for every sensor (quick tests use them)
 # The first stop's board centre (x, y in world): about 2 m straight ahead of both LiDARs, where
 # collect_data's default seed (2, 0, 0) in each LiDAR's frame finds it; the seeds then follow.
@@ -63,7 +65,9 @@ def board_pose(centre, facing, rng, pattern, bottom, spread=1.0):
     c = np.array([centre[0], centre[1], 0.5])
     f = facing - c
     f /= np.linalg.norm(f)
-    tilt = (spread * rng.uniform(-LEAN, LEAN), spread * rng.uniform(-TURN, TURN))
+    # magnitudes away from zero: a plane seen face-on tells the 2D LiDAR nothing about its height
+    sign = rng.choice([-1.0, 1.0], size=2)
+    tilt = (spread * sign[0] * rng.uniform(LEAN_MIN, LEAN), spread * sign[1] * rng.uniform(TURN_MIN, TURN))
     z = -f  # printed face looks along -z
     x = np.cross(np.array([0.0, 0.0, -1.0]), z)
     x /= np.linalg.norm(x)
@@ -112,13 +116,14 @@ def _arm_for(T_world_pattern, pattern, rng):
     x0, x1, y0, y1 = pattern.extent
     centre = T_world_pattern[:3, :3] @ [(x0 + x1) / 2, (y0 + y1) / 2, 0] + T_world_pattern[:3, 3]
     normal = -T_world_pattern[:3, 2]  # out of the printed face
-    for _ in range(20):
+    to_robot = _SHOULDER - centre
+    to_robot /= np.linalg.norm(to_robot)
+    for k in range(30):
         d0 = rng.uniform(0.55, 0.9)
-        # view from the arm's side of the face: the face normal, swung towards the robot
-        to_robot = _SHOULDER - centre
-        to_robot /= np.linalg.norm(to_robot)
-        view = normal + rng.uniform(0.3, 1.0) * to_robot
-        view[2] += rng.uniform(-0.1, 0.5)
+        # view from the arm's side of the face: the face normal, swung towards the robot (after
+        # 20 misses, mostly towards the robot: a raised board facing upwards is out of reach)
+        view = normal + rng.uniform(0.3, 1.0) * to_robot if k < 20 else 0.3 * normal + to_robot
+        view[2] += rng.uniform(-0.1, 0.5) if k < 20 else rng.uniform(-0.3, 0.1)
         view /= np.linalg.norm(view)
         for d in np.arange(d0, 1.45, 0.05):  # back off until the arm reaches
             q = arm_ik(centre, centre + d * view)
