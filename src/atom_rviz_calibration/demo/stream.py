@@ -1,9 +1,9 @@
 """The simulator's sensor stream as plain arrays, at any time ``t`` (seconds since the start).
 
 Shared by the simulator node (live topics) and the bag writer, so both publish the same data.
-Rendering uses the TRUE description; frames seen while everything stands still are rendered
-once per stop (full supersampling) and only get fresh noise; frames while moving are rendered
-with 2x supersampling (they are never collected). Pure Python; never imports rospy.
+Rendering uses the TRUE description; frames and sweeps seen while everything stands still are
+rendered / ray-cast once per stop (full supersampling) and only get fresh noise; camera frames
+while moving are rendered with 2x supersampling (they are never collected). Pure Python; never imports rospy.
 """
 import os
 
@@ -73,15 +73,39 @@ class Stream:
             noisy = clean
         return np.clip(noisy + 0.5, 0, 255).astype(np.uint8)
 
+    def _clean(self, sensor, t, cast):
+        """The noise-free data of ``sensor`` at ``t``, ray-cast once per stop while still."""
+        joints, T_wp, stop = self.state(t)
+        cached = self._cache.get(sensor)
+        if stop is not None and cached is not None and cached[0] == stop:
+            return cached[1]
+        clean = cast(joints, T_wp, 0.0)
+        if stop is not None:
+            self._cache[sensor] = (stop, clean)
+        return clean
+
     def cloud(self, t):
-        """3D LiDAR sweep at ``t``: dict of ``points`` (n, 3) float32, ``intensity``, ``ring``, ``on_board``."""
-        joints, T_wp, _ = self.state(t)
-        return self.sim.cloud(joints, T_wp, self.range_noise, self.rngs["lidar3d"])
+        """3D LiDAR sweep at ``t``: dict of ``points`` (n, 3) float32, ``intensity``, ``ring``, ``on_board``.
+
+        Gaussian range noise (``range_noise`` m) moves each point along its ray.
+        """
+        clean = self._clean("lidar3d", t, self.sim.cloud)
+        out = dict(clean)
+        if self.range_noise > 0 and len(clean["points"]):
+            p = clean["points"].astype(np.float64)
+            r = np.linalg.norm(p, axis=1)
+            noise = self.rngs["lidar3d"].normal(0.0, self.range_noise, size=len(r))
+            out["points"] = (p * ((r + noise) / r)[:, None]).astype(np.float32)
+        return out
 
     def scan(self, t):
         """2D LiDAR scan at ``t``: dict of ``ranges`` (n,) float32 (inf = no return), ``on_board``."""
-        joints, T_wp, _ = self.state(t)
-        return self.sim.scan(joints, T_wp, self.range_noise, self.rngs["lidar2d"])
+        clean = self._clean("lidar2d", t, self.sim.scan)
+        out = dict(clean)
+        if self.range_noise > 0:
+            noise = self.rngs["lidar2d"].normal(0.0, self.range_noise, size=len(clean["ranges"]))
+            out["ranges"] = (clean["ranges"] + noise).astype(np.float32)  # inf stays inf
+        return out
 
     def joint_state(self, t):
         """``(names, positions)`` of the arm joints at ``t``."""
