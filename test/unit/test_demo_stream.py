@@ -41,3 +41,15 @@ def test_stream_is_seeded_and_complete(tmp_path):
     assert gt["stops"][1]["t_start"] == 5.0 and gt["stops"][1]["t_end"] == 8.0
     np.testing.assert_allclose(gt["stops"][0]["T_world_pattern"]["matrix"], a.stops[0].T_world_pattern)
     assert set(gt["sensors"]) == set(robot.ATOMIC_JOINTS)
+
+
+def test_still_sweeps_get_fresh_noise_along_the_rays():
+    s = Stream(seed=1, n_stops=2, range_noise=0.01)
+    a, b = s.cloud(0.5), s.cloud(0.6)  # same stop: same rays, new noise
+    np.testing.assert_array_equal(a["ring"], b["ring"])
+    pa, pb = a["points"].astype(float), b["points"].astype(float)
+    ra, rb = np.linalg.norm(pa, axis=1), np.linalg.norm(pb, axis=1)
+    np.testing.assert_allclose(pa / ra[:, None], pb / rb[:, None], atol=1e-5)  # along each ray
+    assert 0.012 < np.std(ra - rb) < 0.016  # difference of two 1 cm noises: sqrt(2) cm
+    clean = s.sim.cloud(s.stops[0].joints, s.stops[0].T_world_pattern, 0.0)
+    assert abs(np.std(ra - np.linalg.norm(clean["points"], axis=1)) - 0.01) < 0.001
