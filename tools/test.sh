@@ -47,7 +47,8 @@ catkin_test_results "$ATOM_WS/build/test_results" --all >"$RESULTS/rostest_summa
 ROSTEST_RC=$?
 cat "$RESULTS/rostest_summary.txt" | tail -n 30
 
-# One plain closing line for both runners.
+# One plain closing line for both runners (greps that find nothing are not errors here).
+set +e
 py_passed=$(grep -oE '[0-9]+ passed' "$RESULTS/pytest.log" | tail -1 | grep -oE '[0-9]+' || echo 0)
 py_failed=$(grep -oE '[0-9]+ (failed|error)' "$RESULTS/pytest.log" | awk '{s+=$1} END {print s+0}')
 read -r rt_total rt_err rt_fail < <(sed -nE 's/^Summary: ([0-9]+) tests, ([0-9]+) errors, ([0-9]+) failures.*/\1 \2 \3/p' "$RESULTS/rostest_summary.txt" | tail -1)
