@@ -125,6 +125,7 @@ private:
   ros::Subscriber update_sub_, init_sub_;
   QMap<QString, Row> rows_;
   QMap<QString, QString> marker_frames_;  // every marker the server announced -> its frame
+  QMap<QString, Pose> marker_poses_;      // … and its last pose (it may come before the config)
   QString anchored_;
   QString selected_;
   QString pending_selection_;  // from the .rviz config, applied once the sensor exists

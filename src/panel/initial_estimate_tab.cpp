@@ -120,6 +120,12 @@ void InitialEstimateTab::setConfig(const ConfigSummary& summary)
       row.pose_known = true;
       row.pose = old[s.name].pose;
     }
+    else if (marker_poses_.contains(s.name))
+    {
+      // The server's (latched) update_full usually arrives before the config has loaded.
+      row.pose_known = true;
+      row.pose = marker_poses_[s.name];
+    }
     if (marker_frames_.contains(s.name))
       row.frame = marker_frames_[s.name];
 
@@ -328,6 +334,12 @@ void InitialEstimateTab::applyMarkerPose(const std::string& name_std, const std:
   const QString name = QString::fromStdString(name_std);
   if (!frame.empty())
     marker_frames_.insert(name, QString::fromStdString(frame));
+  Pose announced;
+  announced.x = pose.position.x;
+  announced.y = pose.position.y;
+  announced.z = pose.position.z;
+  announced.rpy = rpyFromQuaternion({ pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w });
+  marker_poses_.insert(name, announced);
   if (!rows_.contains(name))
     return;
   Row& row = rows_[name];
@@ -343,10 +355,7 @@ void InitialEstimateTab::applyMarkerPose(const std::string& name_std, const std:
   }
   if (!frame.empty())
     row.frame = QString::fromStdString(frame);
-  row.pose.x = pose.position.x;
-  row.pose.y = pose.position.y;
-  row.pose.z = pose.position.z;
-  row.pose.rpy = rpyFromQuaternion({ pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w });
+  row.pose = announced;
   const bool first = !row.pose_known;
   row.pose_known = true;
   if (name == selected_)

@@ -386,6 +386,23 @@ TEST(InitialEstimateTab, NudgesFollowTheMarkerAndMenuButtonsPublishMenuSelect)
   EXPECT_FALSE(fake.setCalls().back().second.visible);
 }
 
+TEST(InitialEstimateTab, MarkerPoseAnnouncedBeforeTheConfigIsKept)
+{
+  // The server's latched update_full reaches the tab before the config has loaded (the panel
+  // subscribes at start-up): the pose must still be known once the sensors table exists.
+  FakeInitialEstimate fake({ "lidar2d" });
+  InitialEstimateTab tab;
+  tab.initializeRos();
+  ASSERT_TRUE(waitFor([&]() { return fake.connected(); }));
+  fake.publishPose("lidar2d", "base_link", 0.32, 0.0, 0.4, 0.0);
+  pump(300);
+  tab.setConfig(demoSummary());
+  tab.selectSensor("lidar2d");
+  EXPECT_TRUE(child<QWidget>(&tab, "poseGroup")->isEnabled());
+  EXPECT_NEAR(child<QDoubleSpinBox>(&tab, "xSpin")->value(), 0.32, 1e-9);
+  EXPECT_NEAR(child<QDoubleSpinBox>(&tab, "zSpin")->value(), 0.4, 1e-9);
+}
+
 // ================================================================== Collect Data
 
 TEST(CollectDataTab, WithoutBackEndButtonsAreDisabledAndStatusNamesTheNode)
