@@ -90,9 +90,15 @@ class DatasetStore:
             return ds.collection_key(self._next)
 
     def to_json(self):
-        """The whole dataset as JSON text (what GetDataset returns)."""
+        """The whole dataset as JSON text (what GetDataset returns).
+
+        ``_metadata.dataset_file`` is the absolute path of dataset.json, so a client (the panel's
+        Calibration tab) can pass it to ``calibrate -json``; the file on disk does not store it.
+        """
         with self.lock:
-            return ds.dumps(self._dataset)
+            shown = dict(self._dataset)
+            shown["_metadata"] = {**self._dataset.get("_metadata", {}), "dataset_file": self.path}
+            return ds.dumps(shown)
 
     @property
     def dataset(self):

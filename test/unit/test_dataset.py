@@ -358,6 +358,9 @@ def test_store_add_restart_delete(tmp_path):
     assert restarted.keys() == ["000", "002"] and restarted.next_key() == "003"
     assert set(restarted.dataset["sensors"]) == set(SENSORS)  # old sensors stay described
     assert json.loads(restarted.to_json())["collections"].keys() == {"000", "002"}
+    # get_dataset tells the panel where dataset.json is (calibrate -json); the file does not store it.
+    assert json.loads(restarted.to_json())["_metadata"]["dataset_file"] == str(folder / "dataset.json")
+    assert "dataset_file" not in load_dataset(str(folder))["_metadata"]
     assert len(restarted) == 2
 
 
