@@ -9,6 +9,7 @@
   <arg name="rate" default="10"/>                             <!-- simulator sensor rate, Hz -->
   <arg name="still_time" default="3.0"/>                      <!-- simulator: seconds at each stop -->
   <arg name="move_time" default="2.0"/>
+  <arg name="n_stops" default="30"/>                          <!-- simulator: poses of the pattern/arm before it loops -->
   <arg name="auto_save" default="false"/>
   <arg name="auto_still_time" default="1.0"/>                 <!-- auto save after this many seconds still -->
   <arg name="ground_truth_file" default=""/>
@@ -25,6 +26,7 @@
     <param name="rate" value="$(arg rate)"/>
     <param name="still_time" value="$(arg still_time)"/>
     <param name="move_time" value="$(arg move_time)"/>
+    <param name="n_stops" value="$(arg n_stops)"/>
     <param name="ground_truth_file" value="$(arg ground_truth_file)"/>
   </node>
 

@@ -4,7 +4,7 @@
 <launch>
   <arg name="output" default="/tmp/atom_demo"/>
   <arg name="seed" default="0"/>
-  <arg name="collections" default="24"/>             <!-- collections to take (at least 20) -->
+  <arg name="collections" default="30"/>             <!-- collections to take (at least 20; the 2D LiDAR needs ~30 for its bar) -->
   <arg name="config" default="$(find atom_rviz_calibration)/calibration/config.yml"/>
 
   <include file="$(find atom_rviz_calibration)/launch/demo.launch">
