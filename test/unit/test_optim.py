@@ -82,9 +82,12 @@ def test_analytic_jacobian_matches_finite_differences(oi, fixed):
 def test_moment_normal_equations_equal_the_per_point_ones(fixed):
     """The LiDAR plane residuals summarised by point moments give exactly the per-point sums."""
     from atom_rviz_calibration.optim import normal
-    opts = Options(noisy_initial_guess=(0.05, 0.05), seed=4)
+    opts = Options(noisy_initial_guess=(0.05, 0.05), seed=4, lidar_residual="plane_weighted")
     _, _, _, pb = _problem(4, 6, opts, fixed_pattern=fixed)
     st = initial_state(pb)
+    from atom_rviz_calibration.optim.residuals import reweight
+    reweight(pb, st)  # non-trivial range weights
+    assert pb.sensor("lidar3d").w.max() > 1.01
     G, C = pb.layout.n_global, pb.layout.n_local
     a = normal.build(evaluate(pb, st, jac=True, moments=True), G, C)
     b = normal.build(evaluate(pb, st, jac=True, moments=False), G, C)

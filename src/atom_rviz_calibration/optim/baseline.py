@@ -11,7 +11,7 @@ from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix, lil_matrix
 
 from ..transforms import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_trans_from_matrix, skew
-from .residuals import apply_step, evaluate
+from .residuals import apply_step, evaluate, reweight
 
 
 def _x_from_state(problem, state):
@@ -67,6 +67,8 @@ def _sparsity(problem, blocks, n_x):
 def solve_atom_style(problem, state0, ftol=1e-5, xtol=1e-5, gtol=1e-5, diff_step=1e-4, max_nfev=None):
     """Returns ``(State, info dict)`` with ``elapsed`` seconds, ``nfev``, ``status`` and ``message``."""
     t0 = time.monotonic()
+    problem.options.lidar_residual = "plane"  # ATOM: plain point-to-plane distances
+    reweight(problem, None)
     x0 = _x_from_state(problem, state0)
     blocks0 = evaluate(problem, state0, moments=False)
     norm = {}
@@ -111,6 +113,7 @@ def solve_scipy_analytic(problem, state0, ftol=1e-10, xtol=1e-10, gtol=1e-10):
     Jacobians are mapped with the SO(3) right Jacobian. For comparing solvers (bench only).
     """
     t0 = time.monotonic()
+    reweight(problem, None)  # a fixed objective (the problem's residuals, no IRLS weights)
     lay = problem.layout
     G, C = lay.n_global, lay.n_local
     six = [idx for idx in list(lay.atomic.values()) + [lay.pattern] if idx is not None]

@@ -50,6 +50,30 @@ def plane_moments(ci, q):
     return cols, np.array(means), np.array(moms), counts.astype(float)
 
 
+def reweight(s, G, enabled=True, min_cos=0.25):
+    """Set the plane rows' weights ``1 / cos(incidence)^2`` at the pattern poses ``G`` (C, 4, 4)
+    (calibration_child -> pattern) and recompute the weighted moments.
+
+    Range noise acts along the beam, so a board point's distance to the plane has the standard
+    deviation ``sigma * cos(incidence)``; dividing by it makes the plane residual a range error
+    (maximum likelihood, the weights frozen within an iteration). ``cos`` is clamped at ``min_cos``.
+    """
+    rows = s.plane_rows
+    if enabled:
+        nrm = G[s.ci[rows], 2, :3]                        # board normal in the calibration_child frame
+        cos = np.abs(np.einsum("ni,ni->n", s.ray[rows], nrm))
+        w = 1.0 / np.maximum(cos, min_cos) ** 2
+    else:
+        w = np.ones(len(rows))
+    s.w[rows] = w
+    h, ci = s.plane_h, s.ci[rows]
+    if not len(ci):
+        return
+    cuts = np.flatnonzero(np.diff(ci)) + 1
+    wh = h * w[:, None]
+    s.mom = np.array([h[a:b].T @ wh[a:b] for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(ci)])])
+
+
 def _skew_batch(v):
     K = np.zeros(v.shape[:-1] + (3, 3))
     K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]

@@ -67,16 +67,16 @@ def build(blocks, n_global, n_local, loss="linear", k=1.0):
         if isinstance(b, MomentBlock):
             accumulate(b, Hgg, gg, Hgl, Hll, gl)
             continue
-        w = rho(b.r * b.r, loss, k)[1]
+        w = rho(b.r * b.r, loss, k)[1] if loss != "linear" else None
         kg = len(b.gcols)
         if kg:
-            Jw = b.Jg * w[:, None]
+            Jw = b.Jg * w[:, None] if w is not None else b.Jg
             Hgg[np.ix_(b.gcols, b.gcols)] += Jw.T @ b.Jg
             gg[b.gcols] += Jw.T @ b.r
         if b.Jl is None:
             continue
         M = np.concatenate([b.Jg, b.Jl], axis=1)
-        Mw = M * w[:, None]
+        Mw = M * w[:, None] if w is not None else M
         R = np.concatenate([b.Jl, b.r[:, None]], axis=1)
         for c, i0, i1 in _segments(b.ci):
             Z = Mw[i0:i1].T @ R[i0:i1]             # (kg + 6, 7)

@@ -54,6 +54,9 @@ class Options:
     loss: str = "linear"
     f_scale: float = 2.0
     limit_bias_correction: bool = True
+    lidar_residual: str = "range"  # board points: "range" (error along the beam, ML for range noise, per point),
+    # "plane" (point-to-plane distance, summed by moments: fastest) or "plane_weighted" (/ cos, moments + IRLS)
+    min_cos_incidence: float = 0.25
     max_iterations: int = 100
     ftol: float = 1e-10
     xtol: float = 1e-10
@@ -89,6 +92,10 @@ class Sensor:
     mom_mean: np.ndarray = None
     mom: np.ndarray = None
     mom_n: np.ndarray = None
+    ray: np.ndarray = None       # (n, 3) unit beam directions in the calibration_child frame
+    w: np.ndarray = None         # (n,) residual weights (range weighting of plane rows; 1 elsewhere)
+    plane_rows: np.ndarray = None
+    plane_h: np.ndarray = None   # (n_plane, 4) [q - mean; 1] per plane point
 
     @property
     def units(self):
@@ -313,5 +320,11 @@ def _build_sensor(dataset, name, ckeys, use, pattern, pname, anchored, options, 
         s.limit_rows = np.flatnonzero(s.is_limit)
         plane = ~s.is_limit
         s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.q[plane])
+        s.plane_rows = np.flatnonzero(plane)
+        s.plane_h = np.column_stack([s.q[plane] - s.mom_mean[np.searchsorted(s.mom_ci, s.ci[plane])],
+                                     np.ones(len(s.plane_rows))])
+        R = s.Q[s.ci, :3, :3]
+        s.ray = np.einsum("nij,nj->ni", R, s.points / np.maximum(np.linalg.norm(s.points, axis=1), 1e-9)[:, None])
+        s.w = np.ones(len(s.ci))
         assert np.all(order == np.arange(len(order)))
     return s

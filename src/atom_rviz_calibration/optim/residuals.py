@@ -17,6 +17,7 @@ import numpy as np
 
 from . import camera as cam
 from .moments import MomentBlock, moment_block
+from .moments import reweight as _reweight
 
 
 @dataclass
@@ -162,7 +163,22 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
     e, o = edge_rows(problem, Xp, lim)
     if off is not None:
         o = o + off
-    r = (np.einsum("ni,ni->n", e, Xp) - o) / s.sigma
+    pr = np.einsum("ni,ni->n", e, Xp) - o
+    if problem.options.lidar_residual == "range":
+        # board points: the range error along the beam (range noise is along the beam, and the beam
+        # direction is noise-free), r = plane distance / cos(incidence); exact Gauss-Newton rows are
+        # the plane rows taken at the beam's intersection with the current plane, divided by cos.
+        ray = s.ray if rows is None else s.ray[rows]
+        mc = problem.options.min_cos_incidence
+        c = np.einsum("ni,ni->n", ray, Gr[:, 2, :3])
+        c = np.where(np.abs(c) < mc, np.copysign(mc, c), c)
+        step = np.where(lim, 0.0, pr / c)
+        q = q - step[:, None] * ray
+        Xp = Xp - step[:, None] * np.einsum("nij,nj->ni", Gr[:, :3, :3], ray)
+        sw = np.where(lim, 1.0, 1.0 / c) / s.sigma
+    else:
+        sw = np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+    r = pr * sw
     if not jac:
         return Block(s, r, ci)
     cols, parts = [], []
@@ -176,10 +192,25 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
         cols.append(problem.layout.pattern)
         Jl = None
     else:
-        Jl = Jp / s.sigma
-    Jg = (np.concatenate(parts, axis=1) / s.sigma) if parts else np.zeros((len(r), 0))
+        Jl = Jp * sw[:, None]
+    Jg = (np.concatenate(parts, axis=1) * sw[:, None]) if parts else np.zeros((len(r), 0))
     gcols = np.concatenate(cols) if cols else np.zeros(0, int)
     return Block(s, r, ci, Jg, gcols, Jl)
+
+
+def reweight(problem, state=None):
+    """Update the LiDAR plane rows' range weights at ``state`` (None: reset every weight to 1)."""
+    opt = problem.options
+    Twb = _pattern_world(problem, state) if state is not None else None
+    for s in problem.sensors:
+        if s.is_camera:
+            continue
+        enabled = state is not None and opt.lidar_residual == "plane_weighted"
+        if not enabled and not getattr(s, "weighted", False):
+            continue  # already unweighted
+        G = inv_rigid(Twb) @ s.P @ state.A[s.name] if state is not None else None
+        _reweight(s, G, enabled=enabled, min_cos=opt.min_cos_incidence)
+        s.weighted = enabled
 
 
 def evaluate(problem, state, jac=False, moments=None):
@@ -191,6 +222,7 @@ def evaluate(problem, state, jac=False, moments=None):
     """
     if moments is None:
         moments = problem.options.loss == "linear"
+    moments = moments and problem.options.lidar_residual != "range"  # range residuals are per point
     Twb = _pattern_world(problem, state)
     out = []
     for s in problem.sensors:

@@ -12,7 +12,7 @@ import numpy as np
 from . import normal
 from .covariance import check_observability
 from .errors import CalibrationError
-from .residuals import apply_step, evaluate, sum_sq
+from .residuals import apply_step, evaluate, reweight, sum_sq
 
 
 @dataclass
@@ -53,6 +53,41 @@ def _record(problem, it, blocks, t0, status, message=""):
 def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     """Minimise the (robust) sum of squared normalised residuals from ``state``.
 
+    With range residuals for the LiDAR board points (the default, per point) and the linear loss,
+    the solve runs in two phases: first with point-to-plane residuals summed by moments (cheap
+    iterations), then with the range residuals from there (one or two iterations). See
+    :func:`solve_once` for the parameters.
+    """
+    opt = problem.options
+    lidars = any(not s.is_camera for s in problem.sensors)
+    if not (opt.lidar_residual == "range" and opt.loss == "linear" and lidars):
+        return solve_once(problem, state, progress, should_stop, check_gauge)
+    t0 = time.monotonic()
+    opt.lidar_residual, ftol = "plane", opt.ftol
+    opt.ftol = max(ftol, 1e-6)  # phase 1 only has to get close: phase 2 finishes the job
+    try:
+        first = solve_once(problem, state, progress, should_stop, check_gauge, final=False)
+    finally:
+        opt.lidar_residual, opt.ftol = "range", ftol
+    if first.status != "converged":
+        return first
+    # From the plane optimum (about a sigma away, on a nearly linear problem) one Gauss-Newton step
+    # reaches the range optimum to a small fraction of a sigma: stop after an accepted step that
+    # lowers the cost by less than 1e-4 (relative).
+    opt.ftol = max(ftol, 1e-4)
+    try:
+        second = solve_once(problem, first.state, progress, should_stop, False, it0=first.iterations, t0=t0)
+    finally:
+        opt.ftol = ftol
+    second.history = first.history + second.history[1:]
+    second.warnings = first.warnings
+    second.elapsed = time.monotonic() - t0
+    return second
+
+
+def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True, final=True, it0=0, t0=None):
+    """One Levenberg-Marquardt run with the problem's residuals as configured.
+
     Parameters
     ----------
     problem : Problem
@@ -64,6 +99,12 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
         Polled between steps; when it returns True the best iterate so far is returned, "stopped".
     check_gauge : bool
         Raise :class:`UnobservableError` if the problem is not fully constrained at the start.
+    final : bool
+        False for a first phase: its last record says "running", not "converged".
+    it0, t0 : int, float
+        Iteration offset and start time (a second phase continues the first one's numbering).
+
+    The LiDAR sensors' range weights (``problem.sensors[i].w``) are left at the returned state.
 
     Raises
     ------
@@ -72,15 +113,16 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     opt = problem.options
     loss, k = opt.loss, float(opt.f_scale)
     lay = problem.layout
-    t0 = time.monotonic()
+    t0 = time.monotonic() if t0 is None else t0
+    reweight(problem, state)  # LiDAR range weights at the start point (frozen within an iteration)
     blocks = evaluate(problem, state, jac=True)
     for name, (v, _) in sum_sq(blocks).items():
         if not np.isfinite(v):
             raise CalibrationError(f"sensor '{name}': initial residuals are not finite "
                                    "(points behind a camera or a degenerate initial pose?)")
     f = normal.cost(blocks, loss, k)
-    history = [_record(problem, 0, blocks, t0, "starting")]
-    if progress:
+    history = [_record(problem, it0, blocks, t0, "starting" if it0 == 0 else "running")]
+    if progress and it0 == 0:
         progress(history[-1])
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
     warnings = []
@@ -92,12 +134,12 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
         if weak:  # harmless for the sensors (marginalised exactly), but say so
             warnings.append(f"pattern pose not fully observed in collections {', '.join(weak[:10])}"
                             f"{' ...' if len(weak) > 10 else ''} (e.g. seen by a 2D LiDAR only)")
-    lam, status, message, it = 1e-4, None, "", 0
+    lam, status, message, it = 1e-4, None, "", it0
     while status is None:
         if should_stop and should_stop():
             status, message = "stopped", f"stopped by request after {it} iterations"
             break
-        if it >= opt.max_iterations:
+        if it - it0 >= opt.max_iterations:
             status, message = "failed", f"did not converge in {opt.max_iterations} iterations"
             break
         accepted = False
@@ -117,14 +159,17 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
             break
         it += 1
         decrease = (f - ft) / max(f, 1e-300)
-        state, f = trial, ft
+        state = trial
         lam = max(lam / 10.0, 1e-9)
+        reweight(problem, state)
         blocks = evaluate(problem, state, jac=True)
+        f = normal.cost(blocks, loss, k)
         if decrease < opt.ftol or step < opt.xtol:
             status = "converged"
             message = (f"converged after {it} iterations (relative cost decrease {decrease:.1e}, "
                        f"largest step {step:.1e})")
-        history.append(_record(problem, it, blocks, t0, "running" if status is None else status, message))
+        shown = "running" if status is None or not final else status
+        history.append(_record(problem, it, blocks, t0, shown, message))
         if progress:
             progress(history[-1])
         if status is None:
