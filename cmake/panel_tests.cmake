@@ -14,3 +14,11 @@ if(TARGET panel_tabs_test)
   target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test)
   add_dependencies(tests panel_tabs_test)
 endif()
+
+# End to end through the panel on an X display against the real demo back end:
+# test/ros/e2e_panel_demo.test runs it (test/e2e/).
+catkin_add_executable_with_gtest(e2e_panel_demo_test test/e2e/test_e2e_panel_demo.cpp test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
+if(TARGET e2e_panel_demo_test)
+  target_link_libraries(e2e_panel_demo_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test)
+  add_dependencies(tests e2e_panel_demo_test)
+endif()
