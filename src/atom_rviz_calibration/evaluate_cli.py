@@ -21,7 +21,7 @@ def build_parser():
     p.add_argument("-json", "--json_file", required=True, help="Calibrated dataset (calibrate -oj output).")
     p.add_argument("-gt", "--ground_truth", default=None, help="True URDF/xacro or ground_truth.json.")
     p.add_argument("-tc", "--test_collections", default=None,
-                   help="Test collections, e.g. '20-29' or 'lambda name: int(name) % 5 == 0' (parsed safely).")
+                   help="Test collections, e.g. '20-29' or 'lambda name: int(name) %% 5 == 0' (parsed safely).")
     p.add_argument("-rf", "--results_file", default=None, help="Also write the metrics as JSON here.")
     return p
 
