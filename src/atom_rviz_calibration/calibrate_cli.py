@@ -133,6 +133,23 @@ class RosProgress:
         self.rospy, self.Msg = rospy, OptimizationProgress
         rospy.init_node("calibrate", anonymous=True, disable_signals=True)
         self.pub = rospy.Publisher("/calibrate/progress", OptimizationProgress, queue_size=10, latch=True)
+        self._wait_for_subscribers(2.0)
+
+    def _wait_for_subscribers(self, timeout):
+        """Wait (at most ``timeout`` s) until the subscribers the master knows (the panel) are connected.
+
+        A latched topic keeps only its last message: without this, a solve faster than the
+        connection handshake (~0.1-1 s) loses its first iterations from the panel's live plots.
+        """
+        try:
+            import rosgraph  # noqa: PLC0415
+            subs = rosgraph.Master(self.rospy.get_name()).getSystemState()[1]
+        except Exception:  # no answer from the master: publish as before
+            return
+        wanted = sum(len(nodes) for topic, nodes in subs if topic == "/calibrate/progress")
+        deadline = time.monotonic() + timeout
+        while self.pub.get_num_connections() < wanted and time.monotonic() < deadline:
+            time.sleep(0.02)
 
     def __call__(self, rec):
         m = self.Msg()
