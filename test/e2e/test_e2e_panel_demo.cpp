@@ -480,8 +480,13 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   EXPECT_EQ(results->rowCount(), 4);
   // The live plots got the progress of this run.
   EXPECT_GT(tab->charts()->pointCount(), 0) << "no progress point in the total-error chart";
+  // … from the start: one point per iteration (0 … n), none lost to a late subscription.
+  QFile results_file(tab->resultsFile());
+  ASSERT_TRUE(results_file.open(QIODevice::ReadOnly)) << "no -rf results file " << tab->resultsFile().toStdString();
+  const int iterations = QJsonDocument::fromJson(results_file.readAll()).object().value("iterations").toInt(-1);
+  EXPECT_GE(tab->charts()->pointCount(), iterations + 1) << iterations << " iterations";
   EXPECT_EQ(tab->charts()->sensorSeriesCount(), 4);
-  std::printf("[e2e] live plots: %d iterations plotted, %d per-sensor series\n", tab->charts()->pointCount(),
+  std::printf("[e2e] live plots: %d points for %d iterations, %d per-sensor series\n", tab->charts()->pointCount(), iterations,
               tab->charts()->sensorSeriesCount());
   screenshot("phase_4_calibration");
   auto* result_tabs = child<QTabWidget>(tab, "resultTabs");
