@@ -57,8 +57,11 @@ for entry in "$ATOM_ROOT"/* "$ATOM_ROOT"/.[!.]*; do
   case "$name" in .build|.git|'.[!.]*'|'*') continue ;; esac
   [ -e "$entry" ] && ln -sfn "$entry" "$PKG_LINKS/$name"
 done
+# The venv's python (Debian's /usr/bin/python3 plus the PyPI extras such as xacro) builds the
+# workspace, so the devel-space relays of scripts/ (what rosrun and roslaunch start) can import
+# everything the nodes need.
 say "building the catkin workspace (catkin_make, $(nproc) jobs)"
-( cd "$ATOM_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
+( cd "$ATOM_WS" && catkin_make -DPYTHON_EXECUTABLE="$ATOM_VENV/bin/python3" -DCMAKE_BUILD_TYPE=Release \
     -j"$(nproc)" >"$ATOM_BUILD/build.log" 2>&1 ) || { tail -40 "$ATOM_BUILD/build.log"; say "build failed (full log: $ATOM_BUILD/build.log)"; exit 1; }
 
 set +u
