@@ -10,6 +10,7 @@
 #ifndef Q_MOC_RUN
 #include <ros/ros.h>
 #include <rviz/config.h>
+#include <std_msgs/String.h>
 #include <visualization_msgs/InteractiveMarkerInit.h>
 #include <visualization_msgs/InteractiveMarkerUpdate.h>
 #endif
@@ -108,6 +109,7 @@ private:
   void fetchMarkerSettings();
   void onMarkerUpdate(const visualization_msgs::InteractiveMarkerUpdateConstPtr& msg);
   void onMarkerInit(const visualization_msgs::InteractiveMarkerInitConstPtr& msg);
+  void onBackendStatus(const std_msgs::StringConstPtr& msg);
   void applyMarkerPose(const std::string& name, const std::string& frame, const geometry_msgs::Pose& pose);
   void showPose();
   void publishPose(const QString& sensor);
@@ -122,7 +124,8 @@ private:
   GuiCallbackQueue* queue_ = nullptr;
   ros::NodeHandle nh_;
   ros::Publisher feedback_pub_;
-  ros::Subscriber update_sub_, init_sub_;
+  ros::Subscriber update_sub_, init_sub_, status_sub_;
+  QElapsedTimer since_menu_;  // a Save/Reset was asked for: show the node's answer on /set_initial_estimate/status
   QMap<QString, Row> rows_;
   QMap<QString, QString> marker_frames_;  // every marker the server announced -> its frame
   QMap<QString, Pose> marker_poses_;      // … and its last pose (it may come before the config)

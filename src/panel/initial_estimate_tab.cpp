@@ -79,6 +79,7 @@ void InitialEstimateTab::initializeRos()
   feedback_pub_ = nh_.advertise<visualization_msgs::InteractiveMarkerFeedback>("/set_initial_estimate/feedback", 100);
   update_sub_ = nh_.subscribe("/set_initial_estimate/update", 100, &InitialEstimateTab::onMarkerUpdate, this);
   init_sub_ = nh_.subscribe("/set_initial_estimate/update_full", 10, &InitialEstimateTab::onMarkerInit, this);
+  status_sub_ = nh_.subscribe("/set_initial_estimate/status", 10, &InitialEstimateTab::onBackendStatus, this);
   backend_->startPolling([]() { return topicIsPublished("/set_initial_estimate/update"); });
 }
 
@@ -289,6 +290,17 @@ void InitialEstimateTab::publishMenu(const QString& marker, uint32_t entry)
   fb.menu_entry_id = entry;
   fb.pose.orientation.w = 1.0;
   feedback_pub_.publish(fb);
+  since_menu_.start();
+}
+
+void InitialEstimateTab::onBackendStatus(const std_msgs::StringConstPtr& msg)
+{
+  // Menu actions have no reply; the node says what it did on its latched status topic. Only an
+  // answer to this panel's own request is shown (the latched one from before is not news).
+  if (!since_menu_.isValid() || since_menu_.elapsed() > 10000)
+    return;
+  const QString text = QString::fromStdString(msg->data);
+  setStatus(QStringLiteral("set_initial_estimate: %1").arg(text), text.startsWith("not saved"));
 }
 
 void InitialEstimateTab::onSavePoseClicked()
@@ -300,7 +312,7 @@ void InitialEstimateTab::onSavePoseClicked()
 void InitialEstimateTab::onResetAllClicked()
 {
   publishMenu("menu", 2);
-  setStatus("Asked set_initial_estimate to reset every sensor to its initial pose.");
+  setStatus("Asked set_initial_estimate to reset every sensor to its last saved pose.");
 }
 
 void InitialEstimateTab::onResetPoseClicked()
@@ -311,7 +323,7 @@ void InitialEstimateTab::onResetPoseClicked()
     return;
   }
   publishMenu(selected_ + "_menu", 1);
-  setStatus(QStringLiteral("Asked set_initial_estimate to reset %1 to its initial pose.").arg(selected_));
+  setStatus(QStringLiteral("Asked set_initial_estimate to reset %1 to its last saved pose.").arg(selected_));
 }
 
 void InitialEstimateTab::onMarkerUpdate(const visualization_msgs::InteractiveMarkerUpdateConstPtr& msg)

@@ -31,6 +31,7 @@
 #include <fstream>
 
 #include <ros/ros.h>
+#include <std_msgs/String.h>
 #include <rviz/config.h>
 #include <visualization_msgs/InteractiveMarkerFeedback.h>
 #include <visualization_msgs/InteractiveMarkerUpdate.h>
@@ -364,6 +365,14 @@ TEST(InitialEstimateTab, NudgesFollowTheMarkerAndMenuButtonsPublishMenuSelect)
   EXPECT_EQ(feedback.last().event_type, InteractiveMarkerFeedback::MENU_SELECT);
   EXPECT_EQ(feedback.last().marker_name, "menu");
   EXPECT_EQ(feedback.last().menu_entry_id, 1u);
+  // The node's answer on its latched status topic reaches the tab's status line.
+  ros::NodeHandle status_nh;
+  ros::Publisher status_pub = status_nh.advertise<std_msgs::String>("/set_initial_estimate/status", 1, true);
+  std_msgs::String answer;
+  answer.data = "saved the initial estimate to /tmp/fake_initial_estimate.urdf";
+  status_pub.publish(answer);
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("/tmp/fake_initial_estimate.urdf"); }))
+      << "status line: " << statusOf(&tab).toStdString();
   QTest::mouseClick(child<QPushButton>(&tab, "resetAllButton"), Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return feedback.count() == before + 2; }));
   EXPECT_EQ(feedback.last().marker_name, "menu");
