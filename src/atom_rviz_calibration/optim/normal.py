@@ -75,15 +75,15 @@ def build(blocks, n_global, n_local, loss="linear", k=1.0):
             gg[b.gcols] += Jw.T @ b.r
         if b.Jl is None:
             continue
-        M = np.concatenate([b.Jg, b.Jl], axis=1)
-        Mw = M * w[:, None] if w is not None else M
-        R = np.concatenate([b.Jl, b.r[:, None]], axis=1)
+        R = np.concatenate([b.Jl, b.r[:, None]], axis=1)          # (m, 7)
+        Jgw = (b.Jg * w[:, None]) if (w is not None and kg) else b.Jg
+        Rw = R * w[:, None] if w is not None else R
         for c, i0, i1 in _segments(b.ci):
-            Z = Mw[i0:i1].T @ R[i0:i1]             # (kg + 6, 7)
             if kg:
-                Hgl[c][b.gcols] += Z[:kg, :6]
-            Hll[c] += Z[kg:, :6]
-            gl[c] += Z[kg:, 6]
+                Hgl[c][b.gcols] += Jgw[i0:i1].T @ R[i0:i1, :6]
+            Z = Rw[i0:i1, :6].T @ R[i0:i1]                         # (6, 7): J_l^T [J_l, r]
+            Hll[c] += Z[:, :6]
+            gl[c] += Z[:, 6]
     return Normal(Hgg, gg, Hgl, Hll, gl)
 
 

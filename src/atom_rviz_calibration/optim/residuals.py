@@ -154,6 +154,8 @@ def edge_rows(problem, Xp, is_limit):
 
 def _lidar_block(problem, s, state, G, jac, rows=None):
     """Per-point LiDAR residuals (all rows, or the subset ``rows``); ``G`` (C, 4, 4) = child -> pattern."""
+    if rows is None and len(s.ci) >= 300 * max(len(s.mom_ci), 1):
+        return _lidar_block_seg(problem, s, state, G, jac, rows)
     ci, q, lim = s.ci, s.q, s.is_limit
     off = s.limit_offset
     if rows is not None:
@@ -194,6 +196,87 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
     else:
         Jl = Jp * sw[:, None]
     Jg = (np.concatenate(parts, axis=1) * sw[:, None]) if parts else np.zeros((len(r), 0))
+    gcols = np.concatenate(cols) if cols else np.zeros(0, int)
+    return Block(s, r, ci, Jg, gcols, Jl)
+
+
+def _segments(ci):
+    if len(ci) == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(ci)) + 1
+    starts, stops = np.r_[0, cuts], np.r_[cuts, len(ci)]
+    return list(zip(ci[starts].tolist(), starts.tolist(), stops.tolist()))
+
+
+def _rot(M, v, segs, transpose=False):
+    """Rows v_i -> M[c] @ v_i (or v_i @ M[c] with transpose=True), per collection segment."""
+    out = np.empty_like(v)
+    for c, a, b in segs:
+        out[a:b] = v[a:b] @ (M[c] if transpose else M[c].T)
+    return out
+
+
+def _cross_into(out, a, b, sign=1.0):
+    out[:, 0] = sign * (a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1])
+    out[:, 1] = sign * (a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2])
+    out[:, 2] = sign * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+
+
+def _lidar_block_seg(problem, s, state, G, jac, rows=None):
+    """As :func:`_lidar_block`, transforming points per collection segment (no (n, 4, 4) gathers):
+    faster when collections hold many points (3D LiDAR clouds)."""
+    ci, q, lim = s.ci, s.q, s.is_limit
+    off = s.limit_offset
+    ray = s.ray
+    if rows is not None:
+        ci, q, lim, ray = ci[rows], q[rows], lim[rows], ray[rows]
+        off = None if off is None else off[rows]
+        segs = _segments(ci)
+    else:
+        segs = s.segs if getattr(s, "segs", None) is not None else _segments(ci)
+    R, t = G[:, :3, :3], G[:, :3, 3]
+    Xp = _rot(R, q, segs)
+    for c, a, b in segs:
+        Xp[a:b] += t[c]
+    e, o = edge_rows(problem, Xp, lim)
+    if off is not None:
+        o = o + off
+    pr = np.einsum("ni,ni->n", e, Xp) - o
+    if problem.options.lidar_residual == "range":
+        mc = problem.options.min_cos_incidence
+        rp = _rot(R, ray, segs)                      # beam direction in the pattern frame
+        c = rp[:, 2].copy()
+        c = np.where(np.abs(c) < mc, np.copysign(mc, c), c)
+        step = np.where(lim, 0.0, pr / c)
+        q = q - step[:, None] * ray
+        Xp = Xp - step[:, None] * rp
+        sw = np.where(lim, 1.0, 1.0 / c) / s.sigma
+    else:
+        sw = np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+    r = pr * sw
+    if not jac:
+        return Block(s, r, ci)
+    n = len(r)
+    cols, blocks_ = [], []
+    Jp = np.empty((n, 6))
+    _cross_into(Jp[:, :3], e, Xp)
+    Jp[:, 3:] = -e
+    Jp *= sw[:, None]
+    if not s.anchored:
+        Ja = np.empty((n, 6))
+        eR = _rot(R, e, segs, transpose=True)      # e_i @ R[c]
+        _cross_into(Ja[:, :3], eR, q, -1.0)
+        Ja[:, 3:] = eR
+        Ja *= sw[:, None]
+        blocks_.append(Ja)
+        cols.append(problem.layout.atomic[s.name])
+    if problem.pattern_fixed:
+        blocks_.append(Jp)
+        cols.append(problem.layout.pattern)
+        Jl = None
+    else:
+        Jl = Jp
+    Jg = (blocks_[0] if len(blocks_) == 1 else np.concatenate(blocks_, axis=1)) if blocks_ else np.zeros((n, 0))
     gcols = np.concatenate(cols) if cols else np.zeros(0, int)
     return Block(s, r, ci, Jg, gcols, Jl)
 
