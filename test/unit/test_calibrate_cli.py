@@ -231,7 +231,8 @@ def test_output_xacro_from_a_macro_writes_the_expanded_urdf(synth):
     body = m.group(0).replace('name="lidar3d_joint"', 'name="${sensor}_joint"')  # not literal: needs expanding
     macro = ('  <xacro:macro name="lidar_mount" params="sensor">\n' + body + '  </xacro:macro>\n'
              '  <xacro:lidar_mount sensor="lidar3d"/>\n')
-    xtext = text.replace('<robot name="synthetic">', '<robot name="synthetic" xmlns:xacro="http://www.ros.org/wiki/xacro">')
+    xtext = text.replace('<robot name="synthetic">',
+                         '<robot name="synthetic" xmlns:xacro="http://www.ros.org/wiki/xacro">')
     xtext = xtext.replace(m.group(0), macro)
     (synth["dir"] / "robot.urdf.xacro").write_text(xtext)
     synth["dataset"]["calibration_config"]["description_file"] = str(synth["dir"] / "robot.urdf.xacro")
