@@ -62,6 +62,10 @@ def build_parser():
     a("-rgb_sigma", "--rgb_sigma", type=float, default=0.5, help="Camera corner noise, px (default 0.5).")
     a("-lidar_sigma", "--lidar_sigma", type=float, default=0.01, help="LiDAR / depth noise, m (default 0.01).")
     a("-mi", "--max_iterations", type=int, default=100, help="Maximum solver iterations (default 100).")
+    a("-lr", "--lidar_residual", choices=("range", "plane", "plane_weighted"), default="range",
+      help="LiDAR board points: 'range' = error along the beam (maximum likelihood for range noise, default); "
+           "'plane' = point-to-plane distance (fastest, biased by noisy points' in-plane error); "
+           "'plane_weighted' = point-to-plane / cos(incidence).")
     a("-pattern", "--pattern", default=None, help="Calibration pattern to use (default: the first).")
     return p
 
@@ -99,6 +103,7 @@ def options_from_args(args, dataset):
                    remove_partial_detections=args.remove_partial_detections, sample_residuals=args.sample_residuals,
                    seed=args.sample_seed, noisy_initial_guess=tuple(args.noisy_initial_guess or (0.0, 0.0)),
                    loss=args.loss, f_scale=args.f_scale, max_iterations=args.max_iterations, pattern=args.pattern,
+                   lidar_residual=args.lidar_residual,
                    sensors=sensors, collections=collections)
 
 

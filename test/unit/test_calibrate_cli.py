@@ -195,6 +195,12 @@ def test_optimize_intrinsics_recovers_a_wrong_focal_length(synth):
     assert res["sensors"]["hand_camera"]["rms"] < 0.8 * rms_fixed
 
 
+@pytest.mark.parametrize("mode", ["plane", "plane_weighted"])
+def test_lidar_residual_modes(synth, mode):
+    code, res = _run(synth, "-lr", mode)
+    assert code == 0 and res["sensors"]["lidar3d"]["rms"] < 0.012
+
+
 def test_sample_residuals_keeps_a_fraction_of_the_lidar_points(synth):
     _, full = _run(synth)
     code, half = _run(synth, "-sr", "0.5", "-ss", "1")
