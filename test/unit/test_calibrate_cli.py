@@ -249,3 +249,19 @@ def test_output_xacro_from_a_macro_writes_the_expanded_urdf(synth):
     t, _ = trans_quat_from_matrix(ra.joint_between("tripod_top", "lidar3d").origin)
     assert np.allclose(t, res["sensors"]["lidar3d"]["transform"]["trans"], atol=1e-8)
     assert "xacro:macro" not in out.read_text()
+
+
+def test_progress_names_the_two_phases_and_steps_at_the_switch(synth):
+    """The LiDAR residual model changes between the solver's phases, and with it the cost: the
+    records say which phase they belong to, and phase 2 starts at phase 1's last iteration."""
+    args = calibrate_cli.parse_args(["-json", str(synth["dir"] / "dataset.json"), "-nig", "0.1", "0.17", "-ss", "3"])
+    records = []
+    code, res = calibrate_cli.run(args, progress=records.append)
+    assert code == 0 and res["status"] == "converged"
+    phase1 = [r for r in records if r["message"].startswith("phase 1/2")]
+    phase2 = [r for r in records if r["message"].startswith("phase 2/2")]
+    assert phase1 and phase2, [r["message"] for r in records]
+    assert phase2[0]["iteration"] == phase1[-1]["iteration"]
+    assert records[-1]["status"] == "converged" and records[-1] is phase2[-1]
+    its = [r["iteration"] for r in records]
+    assert its == sorted(its)

@@ -66,7 +66,8 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     opt.lidar_residual, ftol = "plane", opt.ftol
     opt.ftol = max(ftol, 1e-6)  # phase 1 only has to get close: phase 2 finishes the job
     try:
-        first = solve_once(problem, state, progress, should_stop, check_gauge, final=False)
+        first = solve_once(problem, state, progress, should_stop, check_gauge, final=False,
+                           phase="phase 1/2: LiDAR point-to-plane")
     finally:
         opt.lidar_residual, opt.ftol = "range", ftol
     if first.status != "converged":
@@ -76,7 +77,8 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     # lowers the cost by less than 1e-4 (relative).
     opt.ftol = max(ftol, 1e-4)
     try:
-        second = solve_once(problem, first.state, progress, should_stop, False, it0=first.iterations, t0=t0)
+        second = solve_once(problem, first.state, progress, should_stop, False, it0=first.iterations, t0=t0,
+                            phase="phase 2/2: LiDAR range along the beam")
     finally:
         opt.ftol = ftol
     second.history = first.history + second.history[1:]
@@ -85,7 +87,8 @@ def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
     return second
 
 
-def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True, final=True, it0=0, t0=None):
+def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True, final=True, it0=0, t0=None,
+               phase=""):
     """One Levenberg-Marquardt run with the problem's residuals as configured.
 
     Parameters
@@ -103,6 +106,10 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
         False for a first phase: its last record says "running", not "converged".
     it0, t0 : int, float
         Iteration offset and start time (a second phase continues the first one's numbering).
+    phase : str
+        Names the phase in the records' messages. The residual model changes between phases, so
+        the cost does too: a second phase reports its starting record at the same iteration, so
+        a plot shows the switch as a step at one iteration rather than as a cost that rose.
 
     The LiDAR sensors' range weights (``problem.sensors[i].w``) are left at the returned state.
 
@@ -121,8 +128,8 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
             raise CalibrationError(f"sensor '{name}': initial residuals are not finite "
                                    "(points behind a camera or a degenerate initial pose?)")
     f = normal.cost(blocks, loss, k)
-    history = [_record(problem, it0, blocks, t0, "starting" if it0 == 0 else "running")]
-    if progress and it0 == 0:
+    history = [_record(problem, it0, blocks, t0, "starting" if it0 == 0 else "running", phase)]
+    if progress:
         progress(history[-1])
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
     warnings = []
@@ -169,7 +176,7 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
             message = (f"converged after {it} iterations (relative cost decrease {decrease:.1e}, "
                        f"largest step {step:.1e})")
         shown = "running" if status is None or not final else status
-        history.append(_record(problem, it, blocks, t0, shown, message))
+        history.append(_record(problem, it, blocks, t0, shown, f"{phase}: {message}" if phase and message else message or phase))
         if progress:
             progress(history[-1])
         if status is None:
