@@ -152,6 +152,27 @@ def edge_rows(problem, Xp, is_limit):
     return e, o
 
 
+def _beam_weighting(problem, s, pr, lim, q, Xp, ray, beam_in_pattern, rows):
+    """Row weights of the LiDAR residuals ``pr`` (n,), and the points the Jacobian rows are taken at.
+
+    With ``lidar_residual == "range"``, board points give the range error along the beam (range
+    noise is along the beam, and the beam direction is noise-free): r = plane distance /
+    cos(incidence); exact Gauss-Newton rows are the plane rows taken at the beam's intersection
+    with the current plane, divided by cos. Limit points keep weight 1/sigma. Otherwise
+    (point-to-plane) the weights are ``sqrt(w) / sigma``.
+
+    ``beam_in_pattern()`` gives the beams ``ray`` (n, 3, sensor frame) in the pattern frame; it is
+    only called in range mode. Returns ``(q, Xp, sw)``.
+    """
+    if problem.options.lidar_residual != "range":
+        return q, Xp, np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+    mc = problem.options.min_cos_incidence
+    rp = beam_in_pattern()
+    c = np.where(np.abs(rp[:, 2]) < mc, np.copysign(mc, rp[:, 2]), rp[:, 2])
+    step = np.where(lim, 0.0, pr / c)
+    return q - step[:, None] * ray, Xp - step[:, None] * rp, np.where(lim, 1.0, 1.0 / c) / s.sigma
+
+
 def _lidar_block(problem, s, state, G, jac, rows=None):
     """Per-point LiDAR residuals (all rows, or the subset ``rows``); ``G`` (C, 4, 4) = child -> pattern."""
     if rows is None and len(s.ci) >= 300 * max(len(s.mom_ci), 1):
@@ -166,20 +187,9 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
     if off is not None:
         o = o + off
     pr = np.einsum("ni,ni->n", e, Xp) - o
-    if problem.options.lidar_residual == "range":
-        # board points: the range error along the beam (range noise is along the beam, and the beam
-        # direction is noise-free), r = plane distance / cos(incidence); exact Gauss-Newton rows are
-        # the plane rows taken at the beam's intersection with the current plane, divided by cos.
-        ray = s.ray if rows is None else s.ray[rows]
-        mc = problem.options.min_cos_incidence
-        c = np.einsum("ni,ni->n", ray, Gr[:, 2, :3])
-        c = np.where(np.abs(c) < mc, np.copysign(mc, c), c)
-        step = np.where(lim, 0.0, pr / c)
-        q = q - step[:, None] * ray
-        Xp = Xp - step[:, None] * np.einsum("nij,nj->ni", Gr[:, :3, :3], ray)
-        sw = np.where(lim, 1.0, 1.0 / c) / s.sigma
-    else:
-        sw = np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+    ray = s.ray if rows is None else s.ray[rows]
+    q, Xp, sw = _beam_weighting(problem, s, pr, lim, q, Xp, ray,
+                                lambda: np.einsum("nij,nj->ni", Gr[:, :3, :3], ray), rows)
     r = pr * sw
     if not jac:
         return Block(s, r, ci)
@@ -242,17 +252,7 @@ def _lidar_block_seg(problem, s, state, G, jac, rows=None):
     if off is not None:
         o = o + off
     pr = np.einsum("ni,ni->n", e, Xp) - o
-    if problem.options.lidar_residual == "range":
-        mc = problem.options.min_cos_incidence
-        rp = _rot(R, ray, segs)                      # beam direction in the pattern frame
-        c = rp[:, 2].copy()
-        c = np.where(np.abs(c) < mc, np.copysign(mc, c), c)
-        step = np.where(lim, 0.0, pr / c)
-        q = q - step[:, None] * ray
-        Xp = Xp - step[:, None] * rp
-        sw = np.where(lim, 1.0, 1.0 / c) / s.sigma
-    else:
-        sw = np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+    q, Xp, sw = _beam_weighting(problem, s, pr, lim, q, Xp, ray, lambda: _rot(R, ray, segs), rows)
     r = pr * sw
     if not jac:
         return Block(s, r, ci)
