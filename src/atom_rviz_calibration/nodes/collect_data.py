@@ -31,6 +31,7 @@ from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionRespons
 from .. import collector as col
 from ..dataset import DatasetStore
 from ..errors import AtomError
+from .node_main import run_node
 from ..patterns import Pattern
 from . import ros_conversions as rc
 from .set_initial_estimate import load_description, load_node_config
@@ -331,14 +332,4 @@ class CollectDataNode:
 
 
 def main(argv=None):
-    rospy.init_node("collect_data")
-    if not rospy.has_param("~config"):
-        rospy.logfatal("collect_data: parameter ~config (path to the calibration config.yml) is not set")
-        return 1
-    try:
-        CollectDataNode()
-    except AtomError as exc:
-        rospy.logfatal("collect_data: %s", exc)
-        return 1
-    rospy.spin()
-    return 0
+    return run_node("collect_data", CollectDataNode)

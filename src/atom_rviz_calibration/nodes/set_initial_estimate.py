@@ -38,6 +38,7 @@ from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInte
 from .. import initial_estimate as ie
 from ..config import load_config
 from ..errors import AtomError
+from .node_main import run_node
 from ..transforms import trans_quat_from_matrix
 from ..urdf import Robot, expand_xacro
 from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
@@ -326,14 +327,4 @@ def main(argv=None):
             sys.stderr.write(f"set_initial_estimate {argv[0]} CONFIG: {exc}\n")
             return 1
         return 0
-    rospy.init_node("set_initial_estimate", argv=sys.argv)
-    if not rospy.has_param("~config"):
-        rospy.logfatal("set_initial_estimate: parameter ~config (path to the calibration config.yml) is not set")
-        return 1
-    try:
-        SetInitialEstimateNode()
-    except AtomError as exc:
-        rospy.logfatal("set_initial_estimate: %s", exc)
-        return 1
-    rospy.spin()
-    return 0
+    return run_node("set_initial_estimate", SetInitialEstimateNode)
