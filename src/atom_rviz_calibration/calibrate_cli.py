@@ -1,6 +1,6 @@
 """``rosrun atom_rviz_calibration calibrate -json DATASET [flags]``: the calibrate command.
 
-The flags of ATOM's calibrate (dissertation listing 4.3) plus a few newer ones. Selections
+The flags of ATOM's calibrate (defined once, in :mod:`.cli.flags`) plus a few newer ones. Selections
 (``-ssf`` / ``-csf``) go through the safe selection parser, never ``eval``. Progress is published
 latched on ``/calibrate/progress`` when a ROS master is up (rospy is imported lazily, only here),
 printed otherwise. SIGINT / SIGTERM stop the solver; the best iterate is still written.
@@ -14,65 +14,24 @@ import sys
 import time
 
 
+from .cli import flags
 from .optim import Options, build_problem, initial_state, solve
 from .optim import report
 from .optim.covariance import covariance, transform_sigmas
 from .optim.errors import AtomError, CalibrationError, DatasetError, UnobservableError
 from .optim.export import load_truth, optimised_dataset, write_dataset, write_urdf
-from .optim.normal import LOSSES
 from .optim.residuals import evaluate
 
-VIS_ONLY = {"ros_visualization": "-rv", "show_images": "-si", "initial_pose_ghost": "-ipg",
-            "phased_execution": "-phased"}
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="calibrate", description="Optimise every sensor's atomic transform from an "
-                                "ATOM dataset (sparse Levenberg-Marquardt with analytic Jacobians).")
-    a = p.add_argument
-    a("-json", "--json_file", required=True, help="Json file containing input dataset.")
-    a("-v", "--verbose", action="store_true", help="Be verbose")
-    a("-vo", "--view_optimization", action="store_true", help="Print the per-iteration table.")
-    a("-rv", "--ros_visualization", action="store_true", help="Publish ros visualization markers (not supported).")
-    a("-si", "--show_images", action="store_true", help="Shows images for each camera (not supported).")
-    a("-oi", "--optimize_intrinsics", action="store_true", help="Adds camera intrinsics to the optimization")
-    a("-sr", "--sample_residuals", type=float, default=1.0,
-      help="LiDAR points kept: a fraction in (0, 1] (random, seeded by -ss) or a stride > 1.")
-    a("-ss", "--sample_seed", type=int, default=None, help="Sampling seed (also seeds -nig).")
-    a("-ajf", "--all_joints_fixed", action="store_true",
-      help="Assume all joints are fixed (accepted; the solve always uses each collection's transforms).")
-    a("-uic", "--use_incomplete_collections", action="store_true",
-      help="Keep collections where not every sensor detected the pattern (default: remove them).")
-    a("-rpd", "--remove_partial_detections", action="store_true",
-      help="Remove camera detections that do not contain every corner.")
-    a("-nig", "--noisy_initial_guess", nargs=2, type=float, metavar=("translation", "rotation"), default=None,
-      help="Perturb every non-anchored sensor's initial guess by this many metres and radians (seeded by -ss).")
-    a("-ssf", "--sensor_selection_function", default=None,
-      help='Sensors to use, e.g. "lambda name: name in [\'lidar3d\', \'hand_camera\']" (parsed safely).')
-    a("-csf", "--collection_selection_function", default=None,
-      help='Collections to use, e.g. "lambda name: int(name) > 5" (parsed safely).')
-    a("-ox", "--output_xacro", default=None, help="Full path to output xacro/URDF file.")
-    a("-oj", "--output_json", default=None, help="Full path to output json file (dataset with optimised transforms).")
-    a("-ipg", "--initial_pose_ghost", action="store_true", help="Draw a ghost mesh (not supported).")
-    a("-phased", "--phased_execution", action="store_true", help="Stay in a loop before/after (not supported).")
-    a("-loss", "--loss", choices=LOSSES, default="linear", help="Robust loss (default linear).")
-    a("-fs", "--f_scale", type=float, default=2.0, help="Robust loss scale, in sigmas (default 2).")
-    a("-rf", "--results_file", default=None, help="Write the machine-readable results JSON here.")
-    a("-gt", "--ground_truth", default=None, help="True URDF/xacro or ground_truth.json: report errors vs truth.")
-    a("-rgb_sigma", "--rgb_sigma", type=float, default=0.5, help="Camera corner noise, px (default 0.5).")
-    a("-lidar_sigma", "--lidar_sigma", type=float, default=0.01, help="LiDAR / depth noise, m (default 0.01).")
-    a("-mi", "--max_iterations", type=int, default=100, help="Maximum solver iterations (default 100).")
-    a("-lr", "--lidar_residual", choices=("range", "plane", "plane_weighted"), default="range",
-      help="LiDAR board points: 'range' = error along the beam (maximum likelihood for range noise, default); "
-           "'plane' = point-to-plane distance (fastest, biased by noisy points' in-plane error); "
-           "'plane_weighted' = point-to-plane / cos(incidence).")
-    a("-pattern", "--pattern", default=None, help="Calibration pattern to use (default: the first).")
-    return p
+    """The calibrate parser (built from the flag definitions in :mod:`.cli.flags`)."""
+    return flags.build_parser()
 
 
 def parse_args(argv):
-    """Parsed flags (argparse.Namespace); exits 2 with usage on bad flags."""
-    return build_parser().parse_args(argv)
+    """Parsed and checked flags (argparse.Namespace); exits 2 with one line on a bad command line."""
+    return flags.parse_args(argv)
 
 
 def _load(path):
@@ -197,11 +156,6 @@ def _final(progress, status, message, it=0, total=0.0, rms=None, units=None, ela
 def run(args, progress=None, stop=None):
     """Run a calibration from parsed flags. Returns ``(exit_code, results dict)``."""
     progress = progress or (lambda rec: None)
-    for key, flag in VIS_ONLY.items():
-        if getattr(args, key):
-            print(f"note: {flag} is accepted but not supported here (no ROS visualisation); use the panel's plots")
-    if args.all_joints_fixed:
-        print("note: -ajf accepted; the solve always uses each collection's recorded transforms")
     try:
         dataset, folder, load_data = _load(args.json_file)
         options = options_from_args(args, dataset)

@@ -45,10 +45,10 @@ def _run(synth, *flags):
     return calibrate_cli.run(args)
 
 
-def test_parse_flags_of_listing_4_3():
-    a = calibrate_cli.parse_args(["-json", "d.json", "-v", "-vo", "-rv", "-si", "-oi", "-sr", "0.5", "-ss", "7",
-                                  "-ajf", "-uic", "-rpd", "-nig", "0.1", "0.17", "-ssf", "lambda name: True",
-                                  "-csf", "0-5", "-ox", "o.urdf", "-oj", "o.json", "-ipg", "-phased",
+def test_parse_the_atom_flags():
+    a = calibrate_cli.parse_args(["-json", "d.json", "-v", "-vo", "-oi", "-sr", "0.5", "-ss", "7",
+                                  "-uic", "-rpd", "-nig", "0.1", "0.17", "-ssf", "lambda name: True",
+                                  "-csf", "0-5", "-ox", "o.urdf", "-oj", "o.json",
                                   "-loss", "huber", "-rf", "r.json", "-gt", "t.urdf"])
     assert a.json_file == "d.json" and a.optimize_intrinsics and a.sample_residuals == 0.5 and a.sample_seed == 7
     assert a.noisy_initial_guess == [0.1, 0.17] and a.loss == "huber" and a.use_incomplete_collections
@@ -207,12 +207,6 @@ def test_sample_residuals_keeps_a_fraction_of_the_lidar_points(synth):
     assert code == 0
     n_full, n_half = full["sensors"]["lidar3d"]["n_residuals"], half["sensors"]["lidar3d"]["n_residuals"]
     assert 0.4 * n_full < n_half < 0.6 * n_full
-
-
-def test_visualisation_flags_are_accepted_and_said_unsupported(synth, capsys):
-    code, _ = _run(synth, "-rv", "-si", "-ipg", "-phased", "-ajf")
-    out = capsys.readouterr().out
-    assert code == 0 and all(f in out for f in ("-rv", "-si", "-ipg", "-phased", "-ajf"))
 
 
 def test_evaluate_cli_bad_input(tmp_path, capsys):

@@ -7,8 +7,6 @@ import numpy as np
 
 from .errors import DatasetError
 
-LIDAR_MODALITIES = ("lidar3d", "lidar2d", "depth")
-
 
 def camera_corners(label, pattern, where):
     """Corner ids and pixels of an rgb label.

@@ -19,6 +19,9 @@ from .observations import camera_corners, lidar_points
 
 DEFAULT_SIGMA = {"rgb": 0.5, "lidar3d": 0.01, "lidar2d": 0.01, "depth": 0.01}
 UNITS = {"rgb": "px", "lidar3d": "m", "lidar2d": "m", "depth": "m"}
+# LiDAR board-point residuals: "range" (error along the beam, ML for range noise, per point),
+# "plane" (point-to-plane distance, summed by moments: fastest), "plane_weighted" (/ cos, moments + IRLS)
+LIDAR_RESIDUALS = ("range", "plane", "plane_weighted")
 
 
 @dataclass
@@ -54,8 +57,7 @@ class Options:
     loss: str = "linear"
     f_scale: float = 2.0
     limit_bias_correction: bool = True
-    lidar_residual: str = "range"  # board points: "range" (error along the beam, ML for range noise, per point),
-    # "plane" (point-to-plane distance, summed by moments: fastest) or "plane_weighted" (/ cos, moments + IRLS)
+    lidar_residual: str = "range"  # one of LIDAR_RESIDUALS
     min_cos_incidence: float = 0.25
     max_iterations: int = 100
     ftol: float = 1e-10

@@ -1,0 +1,1 @@
+"""Command-line programs: calibrate, evaluate, config_tool, and calibrate's flag definitions."""
