@@ -7,17 +7,21 @@ version-2 file's singular ``calibration_pattern.size`` is reported as
 ``calibration_patterns.pattern_1.size`` (the name the panel and the save changes use).
 """
 import difflib
-import functools
 import math
 
 from .config_paths import resolve_path
 from .errors import ConfigError, Problem
 
-__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "PATTERN_TYPES",
-           "aruco_dictionaries", "V2_PATTERN_NAME"]
+__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "PATTERN_TYPES", "ARUCO_DICTIONARIES",
+           "schema", "V2_PATTERN_NAME"]
 
 MODALITIES = ("rgb", "depth", "lidar3d", "lidar2d")
 PATTERN_TYPES = ("chessboard", "charuco")
+# OpenCV's predefined ArUco dictionaries (cv2.aruco.DICT_*), in OpenCV's order; present in every
+# OpenCV from 3.4 on, so a config valid here detects with the user's OpenCV.
+ARUCO_DICTIONARIES = tuple(f"DICT_{s}X{s}_{n}" for s in (4, 5, 6, 7) for n in (50, 100, 250, 1000)) + (
+    "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
+    "DICT_APRILTAG_36h11")
 V2_PATTERN_NAME = "pattern_1"
 JOINT_PARAMS = ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch", "origin_yaw",
                 "position_bias")
@@ -30,28 +34,18 @@ PATTERN_KEYS = ("link", "parent_link", "fixed", "pattern_type", "dictionary", "m
 DERIVED_KEYS = ("description_path", "bag_path")  # present in normalised data, not in files
 
 
-@functools.lru_cache(maxsize=1)
-def aruco_dictionaries():
-    """Names of OpenCV's predefined ArUco dictionaries (``cv2.aruco.DICT_*``), sorted.
-
-    Imported lazily: loading OpenCV costs ~0.3 s, which config_tool only pays for a charuco pattern.
-    """
-    try:
-        import cv2
-        names = [n for n in dir(cv2.aruco) if n.startswith("DICT_")]
-    except (ImportError, AttributeError):  # pragma: no cover - OpenCV is installed
-        names = []
-    return tuple(sorted(names)) or tuple(
-        f"DICT_{s}X{s}_{n}" for s in (4, 5, 6, 7) for n in (50, 100, 250, 1000)) + (
-        "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
-        "DICT_APRILTAG_36h11")
-
 # Name fragments -> modality, tried in this order ("camera/depth/image" is depth, not rgb).
 _NAME_HINTS = (("depth", ("depth",)),
                ("lidar3d", ("points", "cloud", "velodyne", "lidar3d", "3dlidar", "ouster")),
                ("lidar2d", ("scan", "laser", "lidar2d", "2dlidar")),
                ("rgb", ("image", "rgb", "camera")))
 _MSG_TYPES = {"PointCloud2": "lidar3d", "LaserScan": "lidar2d"}
+
+
+def schema():
+    """The lists a config editor offers: ``{"modalities", "pattern_types", "dictionaries"}``."""
+    return {"modalities": list(MODALITIES), "pattern_types": list(PATTERN_TYPES),
+            "dictionaries": list(ARUCO_DICTIONARIES)}
 
 
 def plain(value):
@@ -233,10 +227,10 @@ def _pattern(c, name, raw):
         c.add(p + "pattern_type", f"expected one of: {', '.join(PATTERN_TYPES)}, got {_got(ptype)}")
     charuco = ptype == "charuco"
     out["dictionary"] = c.string(raw, "dictionary", p + "dictionary", required=charuco)
-    if charuco and isinstance(out["dictionary"], str) and out["dictionary"] not in aruco_dictionaries():
+    if charuco and isinstance(out["dictionary"], str) and out["dictionary"] not in ARUCO_DICTIONARIES:
         c.add(p + "dictionary", f"unknown ArUco dictionary {out['dictionary']!r}"
-              f"{_suggest(out['dictionary'], aruco_dictionaries())}; expected one of: "
-              + ", ".join(aruco_dictionaries()))
+              f"{_suggest(out['dictionary'], ARUCO_DICTIONARIES)}; expected one of: "
+              + ", ".join(ARUCO_DICTIONARIES))
     out["mesh_file"] = c.string(raw, "mesh_file", p + "mesh_file", required=False)
     border = raw.get("border_size")
     if _is_number(border):

@@ -10,6 +10,8 @@ printed there (diagnostics go to stderr). Commands::
                                  invalid -> {"ok": false, "error", "problems": [...]}, exit 1,
                                  nothing written
     config_tool find PACKAGE     {"ok": true, "path": "<pkg>/calibration/config.yml"}
+    config_tool schema           {"ok": true, "modalities": [...], "pattern_types": [...],
+                                  "dictionaries": [...]} (the lists a config editor offers)
 
 Exit codes: 0 success, 1 invalid config on save, 2 unreadable / unparsable input, unknown package,
 bad arguments, 3 internal error. Failures are ``{"ok": false, "error": "..."}``.
@@ -22,6 +24,7 @@ import sys
 import traceback
 
 from .config import find_package_config, load_config, save_config
+from .config_schema import schema
 from .errors import ConfigError
 
 __all__ = ["main", "run"]
@@ -33,7 +36,7 @@ class _UsageError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # never print usage to stdout or exit behind our back
-        raise _UsageError(f"{message} (usage: {self.format_usage().strip()})")
+        raise _UsageError(f"{message} ({self.format_usage().strip()})")
 
 
 def _parser():
@@ -41,6 +44,7 @@ def _parser():
     sub = parser.add_subparsers(dest="command", required=True)
     for name, what in (("load", "PATH"), ("validate", "PATH"), ("save", "PATH"), ("find", "PACKAGE")):
         sub.add_parser(name).add_argument("target", metavar=what)
+    sub.add_parser("schema")
     return parser
 
 
@@ -79,6 +83,8 @@ def run(argv, stdin=None):
 def _run(argv, stdin):
     try:
         args = _parser().parse_args(argv)
+        if args.command == "schema":
+            return 0, dict({"ok": True}, **schema())
         if args.command == "find":
             try:
                 return 0, {"ok": True, "path": find_package_config(args.target)}

@@ -5,9 +5,10 @@ finite number, got 'abc'``.
 import math
 import os
 
-__all__ = ["check_dataset", "check_collection", "MODALITIES", "MAX_ERRORS"]
+from .config_schema import MODALITIES
 
-MODALITIES = ("rgb", "depth", "lidar3d", "lidar2d")
+__all__ = ["check_dataset", "check_collection", "MAX_ERRORS"]
+
 MAX_ERRORS = 30
 
 

@@ -132,3 +132,32 @@ def test_bad_arguments_answer_in_json(argv):
 def test_bad_arguments_via_script():
     code, reply = tool("load")
     assert code == 2 and reply["ok"] is False
+
+
+def test_schema_lists_what_the_config_accepts(data):
+    code, reply = tool("schema")
+    assert code == 0 and set(reply) == {"ok", "modalities", "pattern_types", "dictionaries"} and reply["ok"]
+    assert reply["modalities"] == ["rgb", "depth", "lidar3d", "lidar2d"]
+    assert reply["pattern_types"] == ["chessboard", "charuco"]
+    assert reply["dictionaries"][0] == "DICT_4X4_50" and "DICT_APRILTAG_36h11" in reply["dictionaries"]
+    path = data / "config_v3.yml"
+    text = path.read_text()
+    assert 'modality: "rgb"' in text and 'pattern_type: "charuco"' in text
+    for key, values, old in (("modality", reply["modalities"], 'modality: "rgb"'),
+                             ("pattern_type", reply["pattern_types"], 'pattern_type: "charuco"')):
+        for value in values:  # every listed value is accepted, and a value outside the list is not
+            path.write_text(text.replace(old, f'{key}: "{value}"', 1))
+            assert not [p for p in run(["load", str(path)])[1]["problems"] if p["key"].endswith(key)], value
+        path.write_text(text.replace(old, f'{key}: "bogus"', 1))
+        assert [p for p in run(["load", str(path)])[1]["problems"] if p["key"].endswith(key)]
+    assert run(["schema", "extra"])[0] == 2
+
+
+def test_every_listed_dictionary_exists_in_opencv():
+    cv2 = pytest.importorskip("cv2")
+    from atom_rviz_calibration.config_schema import ARUCO_DICTIONARIES
+    from atom_rviz_calibration.labelling.camera import aruco_dictionary
+    assert len(ARUCO_DICTIONARIES) == len(set(ARUCO_DICTIONARIES)) == 21
+    for name in ARUCO_DICTIONARIES:
+        assert isinstance(getattr(cv2.aruco, name), int), name
+        assert aruco_dictionary(name) is not None

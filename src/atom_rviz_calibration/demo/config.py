@@ -7,6 +7,7 @@ before the data layer exists and a test checks the two agree.
 import copy
 import os
 
+from ..config_schema import PATTERN_TYPES
 from ..errors import AtomError
 from ..patterns import Pattern
 from .robot import SENSOR_FRAMES
@@ -24,7 +25,7 @@ class DemoError(AtomError, ValueError):
 
 TOPICS = {"hand_camera": "/hand_camera/image_raw", "world_camera": "/world_camera/image_raw",
           "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan"}
-MODALITIES = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
+SENSOR_MODALITY = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
 MSG_TYPES = {"rgb": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
 
 PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pattern_type": "charuco",
@@ -34,12 +35,12 @@ PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pa
 
 def demo_config(pattern_type="charuco"):
     """The normalised demo config dict; ``pattern_type`` is ``"charuco"`` or ``"chessboard"``."""
-    if pattern_type not in ("charuco", "chessboard"):
-        raise DemoError(f"pattern_type: expected 'charuco' or 'chessboard', got {pattern_type!r}")
+    if pattern_type not in PATTERN_TYPES:
+        raise DemoError(f"pattern_type: expected one of {', '.join(PATTERN_TYPES)}, got {pattern_type!r}")
     pattern = copy.deepcopy(PATTERN_1)
     pattern["pattern_type"] = pattern_type
     sensors = {name: {"link": link, "parent_link": parent, "child_link": child, "topic_name": TOPICS[name],
-                      "modality": MODALITIES[name], "throttle": 5.0}
+                      "modality": SENSOR_MODALITY[name], "throttle": 5.0}
                for name, (link, parent, child) in SENSOR_FRAMES.items()}
     return {"description_file": "package://atom_rviz_calibration/demo/urdf/demo_robot.urdf", "bag_file": None,
             "world_link": "world", "sensors": sensors, "additional_tfs": {}, "joints": {},

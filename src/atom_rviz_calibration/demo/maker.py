@@ -30,7 +30,8 @@ from ..labelling.lidar2d import label_scan
 from ..labelling.lidar3d import label_cloud
 from ..transforms import rotation_angle, trans_quat_from_matrix
 from . import robot
-from .config import CONFIG_FILE, DemoError, MODALITIES, MSG_TYPES, TOPICS, demo_config
+from ..config_schema import PATTERN_TYPES
+from .config import CONFIG_FILE, MSG_TYPES, SENSOR_MODALITY, TOPICS, DemoError, demo_config
 from .lidar import LIDAR2D
 from .scenario import scenario
 from .sim import SENSORS, DemoSim
@@ -47,8 +48,8 @@ def _sensors_entry(sim, cfg):
     out = {}
     for s in SENSORS:
         link, parent, child = robot.SENSOR_FRAMES[s]
-        entry = {"_name": s, "modality": MODALITIES[s], "parent": link, "calibration_parent": parent,
-                 "calibration_child": child, "topic": TOPICS[s], "msg_type": MSG_TYPES[MODALITIES[s]],
+        entry = {"_name": s, "modality": SENSOR_MODALITY[s], "parent": link, "calibration_parent": parent,
+                 "calibration_child": child, "topic": TOPICS[s], "msg_type": MSG_TYPES[SENSOR_MODALITY[s]],
                  "chain": [{"key": f"{j.parent}-{j.child}", "parent": j.parent, "child": j.child}
                            for j in sim.nominal.chain(cfg["world_link"], link)]}
         if s in robot.CAMERAS:
@@ -248,7 +249,7 @@ def main(argv=None):
     ap.add_argument("--image-noise", type=float, default=0.5, help="perfect labels: corner noise sigma, px")
     ap.add_argument("--pixel-noise", type=float, default=2.0, help="detect labels: intensity noise sigma, grey levels")
     ap.add_argument("--range-noise", type=float, default=0.01, help="LiDAR range noise sigma, m (default 0.01)")
-    ap.add_argument("--pattern", choices=("charuco", "chessboard"), default="charuco")
+    ap.add_argument("--pattern", choices=PATTERN_TYPES, default="charuco")
     ap.add_argument("--no-side-files", action="store_true", help="do not write camera images")
     args = ap.parse_args(argv)
     if args.collections < 1:

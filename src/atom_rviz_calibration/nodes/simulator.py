@@ -36,6 +36,7 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker
 
+from ..config_schema import PATTERN_TYPES
 from ..demo import robot
 from ..demo.lidar import LIDAR2D
 from ..demo.stream import Stream
@@ -224,7 +225,7 @@ def bag_main(argv=None):
     ap.add_argument("--move-time", type=float, default=2.0, help="seconds between stops (default 2)")
     ap.add_argument("--image-noise", type=float, default=2.0, help="intensity noise sigma, grey levels")
     ap.add_argument("--range-noise", type=float, default=0.01, help="range noise sigma, m")
-    ap.add_argument("--pattern", choices=("charuco", "chessboard"), default="charuco")
+    ap.add_argument("--pattern", choices=PATTERN_TYPES, default="charuco")
     ap.add_argument("--compression", choices=("none", "bz2", "lz4"), default="none")
     ap.add_argument("--ground-truth", default="", help="also write this ground-truth JSON (+ true.urdf)")
     args = ap.parse_args(argv)
