@@ -16,6 +16,7 @@ import rosservice
 import rostest
 import tf2_ros
 from std_msgs.msg import String
+from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
@@ -181,6 +182,49 @@ class TestInitialEstimate(unittest.TestCase):
         get = rospy.ServiceProxy(f"{NS}/{SENSOR}/get_sensor_interactive_marker", GetSensorInteractiveMarker)
         self.assertTrue(get().visible)  # still answering
         self.assertTrue(np.all(np.isfinite(T)))
+
+    def test_6_trigger_services_answer_directly(self):
+        names = rosservice.get_service_list()
+        for name in (f"{NS}/save_poses", f"{NS}/reset_all_poses", f"{NS}/lidar3d/reset_pose",
+                     f"{NS}/hand_camera/reset_pose", f"{NS}/lidar2d/reset_pose"):
+            self.assertIn(name, names)
+        self.assertNotIn(f"{NS}/world_camera/reset_pose", names)  # anchored: no marker, nothing to reset
+        save = rospy.ServiceProxy(f"{NS}/save_poses", Trigger)
+        reset_one = rospy.ServiceProxy(f"{NS}/{SENSOR}/reset_pose", Trigger)
+        reset_all = rospy.ServiceProxy(f"{NS}/reset_all_poses", Trigger)
+        T2 = self.move(tf.concat(self.T_saved, tf.matrix_from_rotvec_trans([0, 0, 0.1], [0.03, 0, 0])))
+        r = save()
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(r.message, f"saved the initial estimate to {self.output}")
+        self.assertEqual(rospy.wait_for_message(NS + "/status", String, timeout=10).data, r.message)
+        dt, dr = tf.transform_error(Robot(open(self.output).read()).joints[JOINT].origin, T2)
+        self.assertLess(dt, 1e-6)
+        self.assertLess(dr, 1e-6)
+        self.move(tf.concat(T2, tf.transform(t=[0, 0.2, 0])))
+        r = reset_one()
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(r.message, f"{SENSOR} reset to its last saved pose")
+        dt, dr = tf.transform_error(self.wait_tf(T2), T2)
+        self.assertLess(dt, 1e-5)
+        self.assertLess(dr, 1e-5)
+        self.move(tf.concat(T2, tf.transform(t=[0.2, 0, 0])))
+        r = reset_all()
+        self.assertTrue(r.success and "all sensors" in r.message, r.message)
+        dt, _ = tf.transform_error(self.wait_tf(T2), T2)
+        self.assertLess(dt, 1e-5)
+
+    def test_7_failed_save_answers_false_with_the_reason(self):
+        os.remove(self.output)
+        os.mkdir(self.output)  # the save target is now a directory: the write must fail
+        try:
+            r = rospy.ServiceProxy(f"{NS}/save_poses", Trigger)()
+            self.assertFalse(r.success)
+            self.assertTrue(r.message.startswith("not saved: ") and self.output in r.message, r.message)
+            self.assertTrue(os.path.isdir(self.output))
+        finally:
+            os.rmdir(self.output)
+        self.assertTrue(rospy.ServiceProxy(f"{NS}/save_poses", Trigger)().success)
+        self.assertTrue(os.path.isfile(self.output))
 
 
 if __name__ == "__main__":

@@ -1,14 +1,17 @@
 """set_initial_estimate node: place every sensor by hand (interactive markers), broadcast, save.
 
-Interfaces (SPEC §3):
+Interfaces:
 
 - interactive marker server ``set_initial_estimate``: a 6-DoF marker ``<sensor>`` per non-anchored
   sensor in its ``parent_link`` frame; marker ``menu`` (entry 1 "Save sensors configuration",
   entry 2 "Reset all sensors to initial configuration"); marker ``<sensor>_menu`` (entry 1
   "Reset <sensor> to initial configuration").
 - services ``/set_initial_estimate/<sensor>/{get,set}_sensor_interactive_marker``.
+- std_srvs/Trigger services that do what the menu entries do and answer with success + message:
+  ``/set_initial_estimate/save_poses``, ``/set_initial_estimate/reset_all_poses`` and
+  ``/set_initial_estimate/<sensor>/reset_pose``.
 - ``/set_initial_estimate/status`` (std_msgs/String, latched): the outcome of the last Save /
-  Reset (menu entries have no reply), e.g. ``saved the initial estimate to PATH``.
+  Reset, menu click or service call, e.g. ``saved the initial estimate to PATH``.
 - TF: every atomic transform ``parent_link -> child_link`` on /tf at ``~rate`` Hz (default 20).
   robot_state_publisher must not publish those joints: the launch files give it the description
   with them made ``floating`` (``scripts/set_initial_estimate --floating-description``).
@@ -29,6 +32,7 @@ from geometry_msgs.msg import Point
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from interactive_markers.menu_handler import MenuHandler
 from std_msgs.msg import ColorRGBA, String
+from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback,
                                     Marker)
 
@@ -133,6 +137,11 @@ class SetInitialEstimateNode:
                                                lambda req, s=s: self.on_get(s)))
             self.services.append(rospy.Service(f"~{s}/set_sensor_interactive_marker", SetSensorInteractiveMarker,
                                                lambda req, s=s: self.on_set(s, req)))
+            self.services.append(rospy.Service(f"~{s}/reset_pose", Trigger,
+                                               lambda req, s=s: TriggerResponse(*self.on_reset(s))))
+        self.services.append(rospy.Service("~save_poses", Trigger, lambda req: TriggerResponse(*self.on_save())))
+        self.services.append(rospy.Service("~reset_all_poses", Trigger,
+                                           lambda req: TriggerResponse(*self.on_reset_all())))
         # the server silently drops feedback for unknown markers: say so
         self._fb_sub = rospy.Subscriber("set_initial_estimate/feedback", InteractiveMarkerFeedback,
                                         self._check_feedback, queue_size=50)
@@ -144,8 +153,9 @@ class SetInitialEstimateNode:
     # ------------------------------------------------------------------------------ markers
     def _make_menus(self):
         self.main_menu = MenuHandler()
-        save = self.main_menu.insert("Save sensors configuration", callback=self.on_save)
-        reset_all = self.main_menu.insert("Reset all sensors to initial configuration", callback=self.on_reset_all)
+        save = self.main_menu.insert("Save sensors configuration", callback=lambda fb: self.on_save())
+        reset_all = self.main_menu.insert("Reset all sensors to initial configuration",
+                                          callback=lambda fb: self.on_reset_all())
         assert (save, reset_all) == (MENU_SAVE, MENU_RESET_ALL), (save, reset_all)
         m = InteractiveMarker(name="menu", scale=0.3, description="sensors menu")
         m.header.frame_id = self.cfg.get("world_link") or self.robot.links[0]
@@ -240,37 +250,38 @@ class SetInitialEstimateNode:
                 return
         self.broadcast()
 
-    def on_save(self, fb=None):
+    def _answer(self, success, message):
+        """Log and publish (latched ~status) the outcome of a Save / Reset; return it for a service."""
+        (rospy.loginfo if success else rospy.logerr)("set_initial_estimate: %s", message)
+        self.status_pub.publish(String(message))
+        return success, message
+
+    def on_save(self):
+        """Save every sensor's pose into the description copy; ``(success, message)``."""
         with self.lock:
             try:
                 path = ie.save_initial_estimate(self.poses, self.text, self.output, self.expanded,
                                                 source=self.description_path or "robot_description")
             except AtomError as exc:
-                rospy.logerr("set_initial_estimate: not saved: %s", exc)
-                self.status_pub.publish(String(f"not saved: {exc}"))
-                return False, str(exc)
+                return self._answer(False, f"not saved: {exc}")
             self.poses.mark_saved()
-            self.last_saved = path
-        rospy.loginfo("set_initial_estimate: saved the initial estimate of %s to %s",
-                      ", ".join(self.poses.sensors), path)
-        self.status_pub.publish(String(f"saved the initial estimate to {path}"))
-        return True, path
+        return self._answer(True, f"saved the initial estimate to {path}")
 
-    def on_reset_all(self, fb=None):
+    def on_reset_all(self):
+        """Every sensor back to its last saved pose; ``(success, message)``."""
         with self.lock:
             self.poses.reset_all()
             self._refresh()
-        rospy.loginfo("set_initial_estimate: all sensors reset to their last saved poses")
-        self.status_pub.publish(String("all sensors reset to their last saved poses"))
         self.broadcast()
+        return self._answer(True, "all sensors reset to their last saved poses")
 
     def on_reset(self, s):
+        """Sensor ``s`` back to its last saved pose; ``(success, message)``."""
         with self.lock:
             self.poses.reset(s)
             self._refresh([s])
-        rospy.loginfo("set_initial_estimate: %s reset to its last saved pose", s)
-        self.status_pub.publish(String(f"{s} reset to its last saved pose"))
         self.broadcast()
+        return self._answer(True, f"{s} reset to its last saved pose")
 
     # ------------------------------------------------------------------------------ services
     def on_get(self, s):
