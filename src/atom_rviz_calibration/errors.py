@@ -1,11 +1,12 @@
-"""Typed exceptions of the data layer (config, dataset, selection).
+"""Every typed exception of the package; all derive from :class:`AtomError`.
 
 Every exception's message names the key, file or collection at fault, so a node can pass it
 unchanged to the panel (``success: false`` + message) and a person can act on it.
 """
 from dataclasses import asdict, dataclass
 
-__all__ = ["AtomError", "Problem", "ConfigError", "DatasetError", "SelectionError"]
+__all__ = ["AtomError", "Problem", "ConfigError", "DatasetError", "SelectionError", "UrdfError",
+           "InitialEstimateError", "LabellingError", "CollectError", "CalibrationError", "UnobservableError"]
 
 
 class AtomError(Exception):
@@ -60,3 +61,38 @@ class DatasetError(AtomError):
 
 class SelectionError(AtomError):
     """A collection or sensor selection string that is not accepted or selects nothing."""
+
+
+class UrdfError(AtomError):
+    """A robot description that cannot be read or lacks what was asked of it."""
+
+
+class InitialEstimateError(AtomError):
+    """A pose update, sensor name or save request that cannot be honoured."""
+
+
+class LabellingError(AtomError, ValueError):
+    """Input a labelling function cannot work on; the message names what was expected."""
+
+
+class CollectError(AtomError):
+    """A collection that cannot be saved now (missing message, out of sync, missing TF)."""
+
+
+class CalibrationError(AtomError):
+    """The calibration cannot be set up or solved as asked."""
+
+
+class UnobservableError(CalibrationError):
+    """The problem is not fully constrained; ``directions`` lists what cannot be estimated.
+
+    Attributes
+    ----------
+    directions : list of (str, list of str)
+        ``(parameter block, [axis names])`` for every unobservable direction, e.g.
+        ``("lidar2d", ["tz", "rx"])``.
+    """
+
+    def __init__(self, message, directions=()):
+        super().__init__(message)
+        self.directions = list(directions)

@@ -1,4 +1,4 @@
-"""Atomic file writes shared by config.py and dataset.py.
+"""The one atomic file writer of the package (config, dataset, side files, URDFs, results, reports).
 
 A reader (or a process restarted after a crash) sees either the complete old file or the complete
 new one, never a truncated mix: the bytes go to a temporary file in the same folder, are flushed
@@ -7,7 +7,7 @@ and fsync'ed, then ``os.replace`` swaps it in (atomic on POSIX within one file s
 import os
 import tempfile
 
-__all__ = ["atomic_write_bytes"]
+__all__ = ["atomic_write_bytes", "atomic_write_text"]
 
 
 def _default_mode():
@@ -57,6 +57,18 @@ def atomic_write_bytes(path, data, mode=None):
         raise
     _fsync_dir(folder)
     return path
+
+
+def atomic_write_text(path, text):
+    """Write ``text`` (UTF-8) to ``path`` atomically, creating its folder if needed; returns the path.
+
+    Raises
+    ------
+    OSError
+        On any failure; the destination is then untouched.
+    """
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def _fsync_dir(folder):

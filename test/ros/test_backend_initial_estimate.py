@@ -20,9 +20,9 @@ from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.srv import GetSensorInteractiveMarker, SetSensorInteractiveMarker
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.geometry import Robot
 
 NS = "/set_initial_estimate"
 SENSOR, PARENT, CHILD, JOINT = "lidar3d", "tripod_top", "lidar3d_base_link", "lidar3d_joint"

@@ -1,6 +1,6 @@
 """calibrate command: flags, safe selections, outputs (-rf, -ox, -oj, -gt) and bad input.
 
-The dataset comes from optim.synthetic (seeded ground truth); ``_load`` is replaced so the
+The dataset comes from testing.synthetic (seeded ground truth); ``_load`` is replaced so the
 test does not depend on the data layer's file formats."""
 import json
 import math
@@ -9,10 +9,10 @@ import re
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import calibrate_cli
-from atom_rviz_calibration.optim.synthetic import make_synthetic, urdf_text
-from atom_rviz_calibration.transforms import trans_quat_from_matrix
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.cli import calibrate as calibrate_cli
+from atom_rviz_calibration.testing import make_synthetic, urdf_text
+from atom_rviz_calibration.geometry import trans_quat_from_matrix
+from atom_rviz_calibration.geometry import Robot
 
 
 @pytest.fixture
@@ -210,7 +210,7 @@ def test_sample_residuals_keeps_a_fraction_of_the_lidar_points(synth):
 
 
 def test_evaluate_cli_bad_input(tmp_path, capsys):
-    from atom_rviz_calibration import evaluate_cli
+    from atom_rviz_calibration.cli import evaluate as evaluate_cli
     assert evaluate_cli.main(["-json", str(tmp_path / "nope.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
 

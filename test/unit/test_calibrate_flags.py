@@ -78,7 +78,7 @@ def test_parser_has_exactly_the_defined_flags():
 
 
 def test_defaults_are_the_solver_defaults():
-    from atom_rviz_calibration.calibrate_cli import options_from_args
+    from atom_rviz_calibration.cli.calibrate import options_from_args
     args = flags.parse_args(["-json", "d.json"])
     got, want = options_from_args(args, {"sensors": {}, "collections": {}}), Options()
     for name in ("sample_residuals", "loss", "f_scale", "max_iterations", "lidar_residual", "seed",

@@ -4,7 +4,7 @@ import importlib
 
 import pytest
 
-COMMANDS = ["atom_rviz_calibration.calibrate_cli", "atom_rviz_calibration.evaluate_cli",
+COMMANDS = ["atom_rviz_calibration.cli.calibrate", "atom_rviz_calibration.cli.evaluate",
             "atom_rviz_calibration.demo.maker"]
 
 

@@ -15,8 +15,8 @@ import time
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import collector as col
-from atom_rviz_calibration.dataset import DatasetStore, load_dataset
+from atom_rviz_calibration import collect as col
+from atom_rviz_calibration.dataset import DatasetStore, load_dataset, sensor_entry
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.config import demo_config
 from atom_rviz_calibration.demo.lidar import LIDAR2D
@@ -63,9 +63,8 @@ def observations(stop, stamp=100.0, rng=None, dt=None):
 
 def make_collector(folder, max_duration=0.5):
     chains = {s: [(j.parent, j.child) for j in SIM.nominal.chain("world", c["link"])] for s, c in SENSORS.items()}
-    sensors_section = {s: {"_name": s, "modality": c["modality"], "parent": c["link"], "calibration_parent": c["parent_link"],
-                           "calibration_child": c["child_link"], "topic": c["topic_name"],
-                           "msg_type": col.MSG_TYPES[c["modality"]], "chain": []} for s, c in SENSORS.items()}
+    sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"], c["topic_name"], [])
+                       for s, c in SENSORS.items()}
     store = DatasetStore(str(folder), CFG, sensors_section)
     return col.Collector(SENSORS, PATTERNS, max_duration, store, chains, [("world", "pattern_link")])
 
@@ -75,7 +74,7 @@ def nominal_lookup(joints):
         if child == "pattern_link":
             raise LookupError("pattern is not on TF")
         j = SIM.nominal.joint_between(parent, child)
-        from atom_rviz_calibration.transforms import trans_quat_from_matrix
+        from atom_rviz_calibration.geometry import trans_quat_from_matrix
         return trans_quat_from_matrix(j.transform(joints.get(j.name, 0.0)))
     return lookup
 
@@ -269,8 +268,7 @@ def test_the_2d_scan_sees_the_board_in_some_stops():
 def test_depth_images_are_stored_unlabelled(tmp_path):
     sensors = {"depth_cam": {"link": "d", "parent_link": "world", "child_link": "d", "topic_name": "/depth/image",
                              "modality": "depth"}}
-    section = {"depth_cam": {"_name": "depth_cam", "modality": "depth", "parent": "d", "calibration_parent": "world",
-                             "calibration_child": "d", "topic": "/depth/image", "msg_type": "Image", "chain": []}}
+    section = {"depth_cam": sensor_entry("depth_cam", "depth", "d", "world", "d", "/depth/image", [])}
     c = col.Collector(sensors, PATTERNS, 0.5, DatasetStore(str(tmp_path), CFG, section), {"depth_cam": [("world", "d")]})
     depth = np.full((4, 6), 1500, np.uint16)
     c.update(c.label(col.Observation("depth_cam", 5.0, _header(5.0, "d"), {"image": depth, "encoding": "16UC1"})))

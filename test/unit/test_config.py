@@ -10,10 +10,10 @@ import time
 
 import pytest
 
-from atom_rviz_calibration import config_paths
+from atom_rviz_calibration.config import paths as config_paths
 from atom_rviz_calibration.config import (apply_changes, find_package_config, load_config,
                                           resolve_path, save_config, validate)
-from atom_rviz_calibration.config_schema import infer_modality, normalise
+from atom_rviz_calibration.config import infer_modality, normalise
 from atom_rviz_calibration.errors import AtomError, ConfigError, Problem
 
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from atom_rviz_calibration.config import load_config
-from atom_rviz_calibration.config_tool import run
+from atom_rviz_calibration.cli.config_tool import run
 
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
 SCRIPT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
@@ -155,8 +155,8 @@ def test_schema_lists_what_the_config_accepts(data):
 
 def test_every_listed_dictionary_exists_in_opencv():
     cv2 = pytest.importorskip("cv2")
-    from atom_rviz_calibration.config_schema import ARUCO_DICTIONARIES
-    from atom_rviz_calibration.labelling.camera import aruco_dictionary
+    from atom_rviz_calibration.config import ARUCO_DICTIONARIES
+    from atom_rviz_calibration.collect.labelling import aruco_dictionary
     assert len(ARUCO_DICTIONARIES) == len(set(ARUCO_DICTIONARIES)) == 21
     for name in ARUCO_DICTIONARIES:
         assert isinstance(getattr(cv2.aruco, name), int), name

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import dataset as ds
+from atom_rviz_calibration.dataset import file as ds
 from atom_rviz_calibration.dataset import (DatasetStore, collection_key, dataset_folder, load_dataset,
                                            load_sensor_data, read_image, read_pcd, save_dataset,
                                            write_image, write_pcd)

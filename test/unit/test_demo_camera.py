@@ -4,14 +4,14 @@ import cv2
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.camera import CameraRenderer, board_texture
 from atom_rviz_calibration.demo.config import demo_pattern
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
-from atom_rviz_calibration.labelling import LabellingError
-from atom_rviz_calibration.labelling.camera import aruco_dictionary, charuco_board, detect_corners
+from atom_rviz_calibration.collect.labelling import LabellingError
+from atom_rviz_calibration.collect.labelling import aruco_dictionary, charuco_board, detect_corners
 
 K, D, W, H = robot.camera_matrix("hand_camera")
 

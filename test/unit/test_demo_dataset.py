@@ -7,13 +7,13 @@ import os
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.dataset import read_pcd
 from atom_rviz_calibration.demo.config import DemoError
 from atom_rviz_calibration.demo.maker import main, make_dataset
 from atom_rviz_calibration.demo.sim import DemoSim
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.geometry import Robot
 
 
 def _sha(path):

@@ -2,7 +2,7 @@
 equal an independent analytic ray cast, rings and geometry of the VLP-16-like sweep."""
 import numpy as np
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.demo import lidar, robot
 from atom_rviz_calibration.demo.config import demo_pattern
 from atom_rviz_calibration.demo.scenario import scenario

@@ -5,10 +5,10 @@ import os
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.config import CONFIG_FILE, NOMINAL_URDF, TRUE_URDF, demo_config
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.geometry import Robot
 
 
 def test_committed_urdfs_equal_generator():

@@ -2,7 +2,7 @@
 between them, seeded noise, ground truth of every stop."""
 import numpy as np
 
-from atom_rviz_calibration import transforms as tf
+from atom_rviz_calibration.geometry import transforms as tf
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.stream import Stream
 

@@ -3,9 +3,9 @@ import copy
 
 import pytest
 
-from atom_rviz_calibration import evaluation
-from atom_rviz_calibration.optim.synthetic import make_synthetic
-from atom_rviz_calibration.transforms import trans_quat_from_matrix
+from atom_rviz_calibration.optim import evaluation
+from atom_rviz_calibration.testing import make_synthetic
+from atom_rviz_calibration.geometry import trans_quat_from_matrix
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def _with_atomic(ds, atomic):
 def test_true_transforms_give_noise_level_reprojection(synth):
     ds, clouds, truth = synth
     good = _with_atomic(ds, truth["sensors"])
-    res = evaluation.evaluate(good, lambda c, s: clouds[(c, s)], truth["sensors"], test_collections=["000", "001",
+    res = evaluation.evaluate_calibration(good, lambda c, s: clouds[(c, s)], truth["sensors"], test_collections=["000", "001",
                                                                                                       "002", "003"])
     assert res["train"] == ["004", "005", "006", "007"]
     for e in res["truth"].values():
@@ -41,8 +41,8 @@ def test_true_transforms_give_noise_level_reprojection(synth):
 
 def test_wrong_transforms_show_up(synth):
     ds, clouds, truth = synth
-    nominal = evaluation.evaluate(ds, lambda c, s: clouds[(c, s)], truth["sensors"])
-    good = evaluation.evaluate(_with_atomic(ds, truth["sensors"]), lambda c, s: clouds[(c, s)], truth["sensors"])
+    nominal = evaluation.evaluate_calibration(ds, lambda c, s: clouds[(c, s)], truth["sensors"])
+    good = evaluation.evaluate_calibration(_with_atomic(ds, truth["sensors"]), lambda c, s: clouds[(c, s)], truth["sensors"])
     err = nominal["truth"]["hand_camera"]
     assert 20 < err["translation_mm"] < 40  # make_synthetic's truth is 3 cm / 0.05 rad from nominal
     key = lambda r, a, b: next(p["test_rms_px"] for p in r["pairs"] if (p["from"], p["to"]) == (a, b))  # noqa: E731

@@ -5,11 +5,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import transforms as tf
-from atom_rviz_calibration.initial_estimate import (InitialEstimateError, SensorPoses, default_output_path,
+from atom_rviz_calibration.geometry import transforms as tf
+from atom_rviz_calibration.estimate import (InitialEstimateError, SensorPoses, default_output_path,
                                                      floating_description, pose_from_msg_values,
                                                      save_initial_estimate)
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.geometry import Robot
 
 URDF = """<?xml version="1.0"?>
 <robot name="r">

@@ -6,8 +6,8 @@ import pytest
 from atom_rviz_calibration.demo.lidar import LIDAR2D
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
-from atom_rviz_calibration.labelling.lidar2d import label_scan
-from atom_rviz_calibration.labelling.lidar3d import label_cloud, rings_from_elevation
+from atom_rviz_calibration.collect.labelling import label_scan
+from atom_rviz_calibration.collect.labelling import label_cloud, rings_from_elevation
 
 SIM = DemoSim(0)
 STOPS = scenario(16, 0, SIM.pattern)

@@ -1,4 +1,4 @@
-"""Optimiser tests on seeded synthetic ground truth (optim.synthetic): recovery, analytic Jacobians
+"""Optimiser tests on seeded synthetic ground truth (testing.synthetic): recovery, analytic Jacobians
 vs finite differences, gauge / unobservability detection, robust loss. No timing assertions."""
 import copy
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from atom_rviz_calibration.optim import Options, UnobservableError, build_problem, initial_state, solve
-from atom_rviz_calibration.optim.covariance import covariance, transform_sigmas
+from atom_rviz_calibration.optim import covariance, transform_sigmas
 from atom_rviz_calibration.optim.residuals import apply_step, evaluate
-from atom_rviz_calibration.optim.synthetic import make_synthetic
-from atom_rviz_calibration.transforms import transform_error
+from atom_rviz_calibration.testing import make_synthetic
+from atom_rviz_calibration.geometry import transform_error
 
 
 def _problem(n=12, seed=0, options=None, **kw):
@@ -198,15 +198,15 @@ def test_initial_pattern_pose_from_the_lidar_plane_when_no_camera_sees_it():
 
 def _depth_dataset(n=4, seed=21):
     """The synthetic robot plus a depth camera next to the world camera (uint16 mm images)."""
-    from atom_rviz_calibration.optim import synthetic as sy
-    from atom_rviz_calibration.transforms import invert, perturb, trans_quat_from_matrix, transform
+    from atom_rviz_calibration.testing import synthetic as sy
+    from atom_rviz_calibration.geometry import invert, perturb, trans_quat_from_matrix, transform
     ds, clouds, truth = make_synthetic(n, seed=seed, sensors=("world_camera", "hand_camera"))
     rng = np.random.default_rng(seed)
     nominal = transform(t=[0.0, 0.1, 0.1])
     true = perturb(nominal, 0.03, 0.05, rng)
     info = dict(sy.INFO, D=[0.0] * 5, height=120, width=160, K=[150.0, 0, 80.0, 0, 150.0, 60.0, 0, 0, 1])
     K = np.array(info["K"]).reshape(3, 3)
-    from atom_rviz_calibration.patterns import Pattern
+    from atom_rviz_calibration.geometry import Pattern
     pattern = Pattern(sy.PATTERN)
     images = {}
     v, u = np.indices((120, 160))

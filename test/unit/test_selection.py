@@ -5,7 +5,7 @@ import builtins
 import pytest
 
 from atom_rviz_calibration.errors import AtomError, SelectionError
-from atom_rviz_calibration.selection import (compile_lambda, describe_keys, select_collections,
+from atom_rviz_calibration.dataset import (compile_lambda, describe_keys, select_collections,
                                              select_sensors)
 
 KEYS = [f"{i:03d}" for i in range(30)]

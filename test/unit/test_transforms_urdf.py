@@ -2,9 +2,10 @@
 import numpy as np
 import pytest
 
-from atom_rviz_calibration import transforms as tf
-from atom_rviz_calibration.patterns import Pattern
-from atom_rviz_calibration.urdf import Robot, UrdfError, update_joint_origins_text
+from atom_rviz_calibration.geometry import transforms as tf
+from atom_rviz_calibration.geometry import Pattern
+from atom_rviz_calibration.errors import UrdfError
+from atom_rviz_calibration.geometry import Robot, update_joint_origins_text
 
 RNG = np.random.default_rng(7)
 

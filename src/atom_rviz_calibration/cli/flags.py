@@ -13,8 +13,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 
-from ..optim.normal import LOSSES
-from ..optim.problem import DEFAULT_SIGMA, LIDAR_RESIDUALS, Options
+from ..optim import DEFAULT_SIGMA, LIDAR_RESIDUALS, LOSSES, Options
 
 __all__ = ["Value", "Flag", "GROUPS", "FLAGS", "UNSUPPORTED", "FlagParser", "build_parser",
            "describe_flags", "flag_by_dest", "check_relations", "parse_args"]

@@ -10,8 +10,8 @@ distortion is supported (the ideal image is remapped). Pure Python; never import
 import cv2
 import numpy as np
 
-from ..labelling.camera import charuco_board
-from ..transforms import invert
+from ..collect.labelling import charuco_board
+from ..geometry import invert
 
 
 def board_texture(pattern, px_per_square=120):
@@ -94,7 +94,7 @@ class CameraRenderer:
     K : ndarray, shape (3, 3)
     D : ndarray, shape (k,)
     width, height : int
-    pattern : atom_rviz_calibration.patterns.Pattern
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern
     seed : int
         Background seed.
     supersample : int

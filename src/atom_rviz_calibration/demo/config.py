@@ -7,9 +7,9 @@ before the data layer exists and a test checks the two agree.
 import copy
 import os
 
-from ..config_schema import PATTERN_TYPES
+from ..config import PATTERN_TYPES
 from ..errors import AtomError
-from ..patterns import Pattern
+from ..geometry import Pattern
 from .robot import SENSOR_FRAMES
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -26,7 +26,6 @@ class DemoError(AtomError, ValueError):
 TOPICS = {"hand_camera": "/hand_camera/image_raw", "world_camera": "/world_camera/image_raw",
           "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan"}
 SENSOR_MODALITY = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
-MSG_TYPES = {"rgb": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
 
 PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pattern_type": "charuco",
              "dictionary": "DICT_4X4_100", "mesh_file": None, "border_size": {"x": 0.08, "y": 0.08},
@@ -49,5 +48,5 @@ def demo_config(pattern_type="charuco"):
 
 
 def demo_pattern(pattern_type="charuco"):
-    """The demo board as a :class:`~atom_rviz_calibration.patterns.Pattern`."""
+    """The demo board as a :class:`~atom_rviz_calibration.geometry.patterns.Pattern`."""
     return Pattern(demo_config(pattern_type)["calibration_patterns"]["pattern_1"], name="pattern_1")

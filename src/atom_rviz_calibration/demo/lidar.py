@@ -7,7 +7,7 @@ REP 117). Pure Python; never imports rospy.
 """
 import numpy as np
 
-from ..transforms import invert
+from ..geometry import invert
 from .robot import LIDAR2D, LIDAR3D
 
 #: hit ids
@@ -56,7 +56,7 @@ def cast_rays(origin, dirs, scene, T_world_pattern, pattern, with_board=True):
     scene : Scene or None
         None: the board only.
     T_world_pattern : ndarray, shape (4, 4)
-    pattern : atom_rviz_calibration.patterns.Pattern
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern
 
     Returns
     -------

@@ -7,7 +7,7 @@ description; the dataset's transforms are the NOMINAL ones (as a user's TF would
 and never include the pattern. Labels:
 
 - ``detect`` (default): render images / cast rays and run the labelling functions of
-  ``atom_rviz_calibration.labelling`` (what collect_data does);
+  ``atom_rviz_calibration.collect.labelling`` (what collect_data does);
 - ``perfect``: no rendering: exact projections of the true corners + Gaussian pixel noise of
   ``image_noise`` px (ChArUco: corners in view, >= 6; chessboard: all or none), and the board's
   exact ray hits (with range noise) as the cloud, every point labelled.
@@ -22,19 +22,18 @@ import time
 
 import numpy as np
 
-from ..dataset import collection_key, save_dataset, write_image, write_pcd
+from ..collect.labelling import MIN_CHARUCO_CORNERS, detect_corners, label_cloud, label_scan
+from ..collect.labelling import lidar2d as lab2d
+from ..collect.labelling import lidar3d as lab3d
+from ..config import PATTERN_TYPES
+from ..dataset import collection_key, save_dataset, sensor_entry, write_image, write_pcd
 from ..fileio import atomic_write_bytes
-from ..labelling.camera import MIN_CHARUCO_CORNERS, detect_corners
-from ..labelling import lidar2d as lab2d, lidar3d as lab3d
-from ..labelling.lidar2d import label_scan
-from ..labelling.lidar3d import label_cloud
-from ..transforms import rotation_angle, trans_quat_from_matrix
 from . import robot
-from ..config_schema import PATTERN_TYPES
-from .config import CONFIG_FILE, MSG_TYPES, SENSOR_MODALITY, TOPICS, DemoError, demo_config
+from .config import CONFIG_FILE, DemoError, demo_config
 from .lidar import LIDAR2D
 from .scenario import scenario
 from .sim import SENSORS, DemoSim
+from .truth import ground_truth
 
 DATE = "2026-01-01T00:00:00"  # fixed, so the same seed gives the same bytes
 STOP_PERIOD = 5  # seconds between the stamps of consecutive collections
@@ -47,14 +46,10 @@ def _header(i, frame):
 def _sensors_entry(sim, cfg):
     out = {}
     for s in SENSORS:
-        link, parent, child = robot.SENSOR_FRAMES[s]
-        entry = {"_name": s, "modality": SENSOR_MODALITY[s], "parent": link, "calibration_parent": parent,
-                 "calibration_child": child, "topic": TOPICS[s], "msg_type": MSG_TYPES[SENSOR_MODALITY[s]],
-                 "chain": [{"key": f"{j.parent}-{j.child}", "parent": j.parent, "child": j.child}
-                           for j in sim.nominal.chain(cfg["world_link"], link)]}
-        if s in robot.CAMERAS:
-            entry["camera_info"] = robot.camera_info_dict(s)
-        out[s] = entry
+        c = cfg["sensors"][s]
+        chain = [(j.parent, j.child) for j in sim.nominal.chain(cfg["world_link"], c["link"])]
+        out[s] = sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"], c["topic_name"], chain,
+                              robot.camera_info_dict(s) if s in robot.CAMERAS else None)
     return out
 
 
@@ -131,30 +126,6 @@ def _lidar2d(sim, i, stop, labels, range_noise, rng):
         label = {"detected": bool(ok), "idxs": [int(v) for v in idxs] if ok else [],
                  "idxs_limit_points": [int(idxs[0]), int(idxs[-1])] if ok else []}
     return data, label
-
-
-def _pose_json(T):
-    t, q = trans_quat_from_matrix(T)
-    return {"trans": [float(v) for v in t], "quat": [float(v) for v in q],
-            "matrix": [[float(v) for v in row] for row in T]}
-
-
-def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise):
-    """The ``ground_truth.json`` content: true atomic transforms, offsets, true pattern poses."""
-    sensors = {}
-    offsets = robot.atomic_offsets(seed)
-    for s, joint in robot.ATOMIC_JOINTS.items():
-        j = sim.true.joints[joint]
-        off = offsets[s]
-        sensors[s] = {"joint": joint, "parent": j.parent, "child": j.child, "true": _pose_json(j.origin),
-                      "nominal": _pose_json(sim.nominal.joints[joint].origin), "offset": _pose_json(off),
-                      "offset_translation_m": float(np.linalg.norm(off[:3, 3])),
-                      "offset_rotation_deg": float(np.degrees(rotation_angle(off)))}
-    return {"seed": seed, "labels": labels, "image_noise_px": image_noise, "range_noise_m": range_noise,
-            "pixel_intensity_noise": pixel_noise, "pattern": "pattern_1", "pattern_type": sim.pattern.type,
-            "true_urdf": "true.urdf", "nominal_urdf": "nominal.urdf", "sensors": sensors,
-            "collections": {collection_key(i): {"kind": st.kind, "T_world_pattern": _pose_json(st.T_world_pattern)}
-                            for i, st in enumerate(stops)}}
 
 
 def _save_json(path, obj):

@@ -15,8 +15,8 @@ drawn from a seed (:func:`atomic_offsets`). Pure Python; never imports rospy.
 """
 import numpy as np
 
-from ..transforms import invert, matrix_from_xyz_rpy, perturb, xyz_rpy_from_matrix
-from ..urdf import Robot
+from ..geometry import invert, matrix_from_xyz_rpy, perturb, xyz_rpy_from_matrix
+from ..geometry import Robot
 
 HALF_PI = np.pi / 2
 
@@ -162,12 +162,12 @@ def true_urdf(seed=0):
 
 
 def nominal_robot():
-    """The nominal description as a :class:`~atom_rviz_calibration.urdf.Robot`."""
+    """The nominal description as a :class:`~atom_rviz_calibration.geometry.urdf.Robot`."""
     return Robot(nominal_urdf(), source="demo nominal robot")
 
 
 def true_robot(seed=0):
-    """The true description for ``seed`` as a :class:`~atom_rviz_calibration.urdf.Robot`."""
+    """The true description for ``seed`` as a :class:`~atom_rviz_calibration.geometry.urdf.Robot`."""
     return Robot(true_urdf(seed), source=f"demo true robot (seed {seed})")
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..transforms import matrix_from_rotvec, transform
+from ..geometry import matrix_from_rotvec, transform
 from .robot import ARM_JOINTS
 
 KINDS = ("all", "no_hand", "high", "side")
@@ -140,7 +140,7 @@ def scenario(n_stops, seed=0, pattern=None):
     ----------
     n_stops : int
     seed : int
-    pattern : atom_rviz_calibration.patterns.Pattern, optional
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern, optional
         The board (default: the demo's ChArUco board).
 
     Returns

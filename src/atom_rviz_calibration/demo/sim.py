@@ -7,7 +7,7 @@ each stop for ``still_time`` seconds. Pure Python; never imports rospy.
 """
 import numpy as np
 
-from ..transforms import (invert, matrix_from_rotvec, rotvec_from_matrix, trans_quat_from_matrix,
+from ..geometry import (invert, matrix_from_rotvec, rotvec_from_matrix, trans_quat_from_matrix,
                           transform)
 from . import lidar, robot
 from .camera import CameraRenderer

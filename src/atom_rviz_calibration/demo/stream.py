@@ -10,7 +10,7 @@ import os
 import numpy as np
 
 from . import robot
-from .maker import _pose_json, ground_truth
+from .truth import ground_truth, pose_json
 from .scenario import scenario
 from .sim import DemoSim, Timeline
 
@@ -121,5 +121,5 @@ class Stream:
         gt["stops"] = [{"index": i, "kind": st.kind, "t_start": i * self.timeline.period,
                         "t_end": i * self.timeline.period + self.timeline.still,
                         "joints": {k: float(v) for k, v in st.joints.items()},
-                        "T_world_pattern": _pose_json(st.T_world_pattern)} for i, st in enumerate(self.stops)]
+                        "T_world_pattern": pose_json(st.T_world_pattern)} for i, st in enumerate(self.stops)]
         return gt

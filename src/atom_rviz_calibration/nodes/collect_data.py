@@ -28,13 +28,13 @@ from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, 
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
                                        GetDatasetResponse, SaveCollection, SaveCollectionResponse)
 
-from .. import collector as col
-from ..dataset import DatasetStore
+from .. import collect as col
+from ..config import MSG_TYPES
+from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
-from .node_main import run_node
-from ..patterns import Pattern
+from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
-from .set_initial_estimate import load_description, load_node_config
+from .node_main import load_node_config, run_node
 
 
 def observation(sensor, modality, msg, camera_info=None):
@@ -138,11 +138,8 @@ class CollectDataNode:
         extra = [(p["parent_link"], p["link"]) for p in self.cfg["calibration_patterns"].values()]
         extra += [(t["parent_link"], t["child_link"]) for t in (self.cfg.get("additional_tfs") or {}).values()
                   if isinstance(t, dict) and t.get("parent_link") and t.get("child_link")]
-        self.sensors_section = {s: {"_name": s, "modality": c["modality"], "parent": c["link"],
-                                    "calibration_parent": c["parent_link"], "calibration_child": c["child_link"],
-                                    "topic": c["topic_name"], "msg_type": col.MSG_TYPES[c["modality"]],
-                                    "chain": [{"key": f"{p}-{ch}", "parent": p, "child": ch} for p, ch in chains[s]]}
-                                for s, c in sensors.items()}
+        self.sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"],
+                                                c["topic_name"], chains[s]) for s, c in sensors.items()}
         self.camera_info, self.camera_info_known = {}, set()
         store = DatasetStore(self.output, self.cfg, self.sensors_section,
                              {n: p.to_json() for n, p in self.patterns.items()})
@@ -156,7 +153,7 @@ class CollectDataNode:
         self._joint_lock = threading.Lock()
         self.pubs, self.workers, self.subs, self.info_topics = {}, {}, [], {}
         for s, c in sensors.items():
-            mtype = {"rgb": Image, "depth": Image, "lidar3d": PointCloud2, "lidar2d": LaserScan}[c["modality"]]
+            mtype = {"Image": Image, "PointCloud2": PointCloud2, "LaserScan": LaserScan}[MSG_TYPES[c["modality"]]]
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
             self.workers[s] = SensorWorker(self, s)
             self.workers[s].start()

@@ -27,12 +27,11 @@ from geometry_msgs.msg import Pose
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import InteractiveMarkerFeedback
 
-from atom_rviz_calibration.config import load_config
 from atom_rviz_calibration.srv import GetDataset, GetSensorInteractiveMarker, SaveCollection
-from atom_rviz_calibration.transforms import trans_quat_from_matrix
-from atom_rviz_calibration.urdf import Robot
 
-from ..report import write_report
+from ..config import load_config
+from ..geometry import Robot, trans_quat_from_matrix
+from ..optim import write_report
 
 
 def say(text):

@@ -1,7 +1,30 @@
-"""The shared entry point of the back-end nodes: start, check ~config, build, spin."""
+"""What the back-end nodes share: loading ~config with the master's help, and start / build / spin."""
+import os
+
 import rospy
 
+from ..config import load_config
 from ..errors import AtomError
+
+__all__ = ["load_node_config", "run_node"]
+
+
+def load_node_config(path, ask_master=True):
+    """The validated, normalised config (``CalibrationConfig.data``) for a node.
+
+    A sensor without ``modality`` (version-2 files) gets it from its topic's type on the master.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem (unreadable file, invalid keys, ...).
+    """
+    def msg_type(topic):
+        try:
+            return dict(rospy.get_published_topics()).get(topic)
+        except Exception:  # no master: the config must then state the modality
+            return None
+    return load_config(os.path.expanduser(path), msg_type_lookup=msg_type if ask_master else None).check().data
 
 
 def run_node(name, node_class):

@@ -39,53 +39,13 @@ from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl,
 from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
                                        SetSensorInteractiveMarker, SetSensorInteractiveMarkerResponse)
 
-from .. import initial_estimate as ie
-from ..config import load_config
+from .. import estimate as ie
 from ..errors import AtomError
-from .node_main import run_node
-from ..transforms import trans_quat_from_matrix
-from ..urdf import Robot, expand_xacro
+from ..geometry import load_description, trans_quat_from_matrix
+from .node_main import load_node_config, run_node
 from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
 
 MENU_SAVE, MENU_RESET_ALL, MENU_RESET_ONE = 1, 2, 1
-
-
-def load_node_config(path, ask_master=True):
-    """The validated, normalised config (``CalibrationConfig.data``) for a node.
-
-    A sensor without ``modality`` (version-2 files) gets it from its topic's type on the master.
-
-    Raises
-    ------
-    ConfigError
-        Listing every problem (unreadable file, invalid keys, ...).
-    """
-    def msg_type(topic):
-        try:
-            return dict(rospy.get_published_topics()).get(topic)
-        except Exception:  # no master: the config must then state the modality
-            return None
-    return load_config(os.path.expanduser(path), msg_type_lookup=msg_type if ask_master else None).check().data
-
-
-def load_description(cfg_data, param_text=None):
-    """``(robot, source_text, expanded_urdf, path)`` from the config's description file or param.
-
-    ``source_text`` is the file as written (xacro or URDF) so that saving keeps it byte for byte.
-    """
-    path = cfg_data.get("description_path") or cfg_data.get("description_file")
-    if path and os.path.isfile(path):
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-        robot = Robot.from_file(path)
-        expanded = text if not path.endswith(".xacro") else None
-        if expanded is None:
-            expanded = expand_xacro(path)
-        return robot, text, expanded, path
-    if param_text:
-        return Robot(param_text, source="robot_description"), param_text, param_text, None
-    raise ie.InitialEstimateError(f"robot description: config description_file '{path}' does not exist "
-                                  "and the robot_description parameter is not set")
 
 
 def frustum_marker(modality, scale, T_child_link):

@@ -36,12 +36,12 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker
 
-from ..config_schema import PATTERN_TYPES
+from ..config import PATTERN_TYPES
 from ..demo import robot
 from ..demo.lidar import LIDAR2D
 from ..demo.stream import Stream
 from ..fileio import atomic_write_bytes
-from ..transforms import trans_quat_from_matrix
+from ..geometry import trans_quat_from_matrix
 from .ros_conversions import numpy_to_cloud, numpy_to_image, trans_quat_to_transform
 
 CAMERA_TOPICS = {"hand_camera": "/hand_camera", "world_camera": "/world_camera"}

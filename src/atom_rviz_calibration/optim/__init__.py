@@ -1,14 +1,30 @@
-"""The optimiser: problem building, residuals with analytic Jacobians, LM with Schur
-elimination, covariance, results and export. Pure Python; never imports rospy.
+"""The optimiser: problem building, residuals with analytic Jacobians, LM with Schur elimination,
+covariance, export, the results / report, and the evaluation of a calibrated dataset.
+Pure Python (numpy, scipy, OpenCV); never imports rospy.
 
 Typical use::
 
     problem = build_problem(dataset, load_data, Options(...))
     state0 = initial_state(problem)
     result = solve(problem, state0, progress=print)
+
+``optim.baseline`` holds the reference solvers the benchmarks compare against (scipy).
 """
-from .errors import CalibrationError, UnobservableError  # noqa: F401
-from .initial import initial_atomic, initial_state  # noqa: F401
-from .problem import DEFAULT_SIGMA, Options, Problem, build_problem  # noqa: F401
-from .residuals import State, evaluate  # noqa: F401
-from .solver import SolveResult, solve  # noqa: F401
+from ..errors import CalibrationError, UnobservableError
+from .uncertainty import covariance, transform_sigmas
+from .evaluation import camera_to_camera, evaluate_calibration, lidar_to_camera, sensor_pose, truth_errors
+from .export import load_truth, optimised_dataset, write_dataset, write_urdf
+from .initial import initial_atomic, initial_state
+from .normal import LOSSES
+from .problem import DEFAULT_SIGMA, LIDAR_RESIDUALS, UNITS, Options, Problem, build_problem
+from .report import (ACCURACY_BARS, collection_table, failure_dict, per_collection, results_dict, results_table,
+                     sensor_table, table, write_report)
+from .residuals import State, evaluate
+from .solver import SolveResult, solve
+
+__all__ = ["CalibrationError", "UnobservableError", "covariance", "transform_sigmas", "camera_to_camera",
+           "evaluate_calibration", "lidar_to_camera", "sensor_pose", "truth_errors", "load_truth",
+           "optimised_dataset", "write_dataset", "write_urdf", "initial_atomic", "initial_state", "LOSSES",
+           "DEFAULT_SIGMA", "LIDAR_RESIDUALS", "UNITS", "Options", "Problem", "build_problem", "ACCURACY_BARS",
+           "collection_table", "failure_dict", "per_collection", "results_dict", "results_table", "sensor_table",
+           "table", "write_report", "State", "evaluate", "SolveResult", "solve"]

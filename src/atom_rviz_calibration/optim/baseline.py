@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix, lil_matrix
 
-from ..transforms import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_trans_from_matrix, skew
+from ..geometry import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_trans_from_matrix, skew
 from .residuals import apply_step, evaluate, reweight
 
 

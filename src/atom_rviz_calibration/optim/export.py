@@ -6,10 +6,12 @@ import os
 
 import numpy as np
 
-from .. import urdf
-from ..transforms import matrix_from_trans_quat, trans_quat_from_matrix
+from ..config import resolve_path
+from ..dataset import save_dataset
+from ..errors import CalibrationError, DatasetError, UrdfError
+from ..fileio import atomic_write_text
+from ..geometry import Robot, expand_xacro, matrix_from_trans_quat, trans_quat_from_matrix, update_joint_origins_text
 from . import camera as cam
-from .errors import CalibrationError, DatasetError
 
 
 def description_path(dataset, base_dir=None):
@@ -18,7 +20,6 @@ def description_path(dataset, base_dir=None):
     if not text:
         return None
     try:
-        from ..config_paths import resolve_path  # noqa: PLC0415 (data layer)
         path = resolve_path(text, base_dir=base_dir, key="calibration_config.description_file")
     except Exception:  # noqa: BLE001 - unresolvable package:// or $VAR: treated as "no description"
         path = os.path.expanduser(os.path.expandvars(text.replace("file://", "", 1)))
@@ -40,7 +41,7 @@ def calibrated_origins(robot, sensors, state):
 def write_urdf(dataset, problem, state, out_path, base_dir=None):
     """Write the calibrated description to ``out_path``.
 
-    The dataset's description file text is edited in place (``urdf.update_joint_origins_text``)
+    The dataset's description file text is edited in place (``update_joint_origins_text``)
     when every calibrated joint is written literally in it; otherwise the expanded URDF is
     written with those origins changed.
 
@@ -58,18 +59,18 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
         raise CalibrationError("-ox: calibration_config.description_file "
                                f"({(dataset.get('calibration_config') or {}).get('description_file')!r}) "
                                "does not resolve to a readable file")
-    robot = urdf.Robot.from_file(path)
+    robot = Robot.from_file(path)
     sensors = [s for s in problem.sensors if not s.anchored]
     origins = calibrated_origins(robot, sensors, state)
     with open(path, encoding="utf-8") as f:
         text = f.read()
     try:
-        new, how = urdf.update_joint_origins_text(text, origins, source=path), "edited"
-    except urdf.UrdfError:
-        expanded = urdf.expand_xacro(path) if path.endswith(".xacro") else text
-        new, how = urdf.update_joint_origins_text(expanded, origins, source=path), "expanded"
+        new, how = update_joint_origins_text(text, origins, source=path), "edited"
+    except UrdfError:
+        expanded = expand_xacro(path) if path.endswith(".xacro") else text
+        new, how = update_joint_origins_text(expanded, origins, source=path), "expanded"
     try:
-        urdf.write_text_atomic(out_path, new)
+        atomic_write_text(out_path, new)
     except OSError as exc:
         raise CalibrationError(f"-ox: cannot write '{out_path}': {exc}") from exc
     return how
@@ -116,7 +117,7 @@ def link_side_files(d, src_folder, dst_folder):
 
 
 def write_dataset(d, path, src_folder=None):
-    """Write a dataset dict atomically (the data layer's save_dataset when available), creating
+    """Write a dataset dict atomically (with the dataset's save_dataset), creating
     the folder and, when it differs from ``src_folder``, linking the side files next to it.
 
     Raises
@@ -129,21 +130,9 @@ def write_dataset(d, path, src_folder=None):
         os.makedirs(folder, exist_ok=True)
         if src_folder:
             link_side_files(d, src_folder, folder)
-        return _save(d, path)
+        return save_dataset(d, path)
     except OSError as exc:
         raise CalibrationError(f"-oj: cannot write '{path}': {exc}") from exc
-
-
-def _save(d, path):
-    try:
-        from ..dataset import save_dataset  # noqa: PLC0415
-    except ImportError:
-        save_dataset = None
-    if save_dataset is not None:
-        return save_dataset(d, path)
-    from ..fileio import atomic_write_bytes  # noqa: PLC0415
-    atomic_write_bytes(path, json.dumps(d, indent=1).encode())
-    return path
 
 
 def load_truth(path, dataset):
@@ -174,11 +163,11 @@ def load_truth(path, dataset):
         if not out:
             raise DatasetError(f"ground truth '{path}': no sensor of the dataset found in it")
         return out
-    robot = urdf.Robot.from_file(path)
+    robot = Robot.from_file(path)
     out = {}
     for name, sd in sensors.items():
         try:
             out[name] = robot.joint_between(sd["calibration_parent"], sd["calibration_child"]).origin
-        except (urdf.UrdfError, KeyError):
+        except (UrdfError, KeyError):
             continue
     return out

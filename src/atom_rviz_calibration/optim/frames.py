@@ -1,8 +1,8 @@
 """Per-collection TF chains from a dataset's ``collections.<c>.transforms``. Pure numpy."""
 import numpy as np
 
-from ..transforms import matrix_from_trans_quat
-from .errors import DatasetError
+from ..geometry import matrix_from_trans_quat
+from ..errors import DatasetError
 
 
 def tf_matrix(entry, where):

@@ -4,7 +4,7 @@ the pattern, from a LiDAR's board plane. Pure numpy / OpenCV."""
 import cv2
 import numpy as np
 
-from ..transforms import invert, matrix_from_rotvec, perturb
+from ..geometry import invert, matrix_from_rotvec, perturb
 from . import camera as cam
 from .residuals import State
 

@@ -5,7 +5,7 @@ tests can feed synthetic points without files.
 """
 import numpy as np
 
-from .errors import DatasetError
+from ..errors import DatasetError
 
 
 def camera_corners(label, pattern, where):

@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..patterns import Pattern
+from ..geometry import Pattern
 from . import camera as cam
-from .errors import CalibrationError, DatasetError, SelectionError
+from ..errors import CalibrationError, DatasetError, SelectionError
 from .frames import chain_product, path_from_world, split_chain, tf_matrix
 from .moments import plane_moments
 from .observations import camera_corners, lidar_points

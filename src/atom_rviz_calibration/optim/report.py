@@ -1,4 +1,5 @@
-"""Results of a calibration: the machine-readable results dict (the panel reads it) and tables.
+"""Results of a calibration: the machine-readable results dict (the panel reads it), the text
+tables calibrate and evaluate print, and the Markdown report of a demo run.
 
 Schema (keys the panel relies on)::
 
@@ -8,11 +9,19 @@ Schema (keys the panel relies on)::
                         "transform": {"parent", "child", "trans", "quat"}}},
      "collections": {"000": {sensor: rms}}, "outliers": [...], "outputs": {"urdf", "json"}}
 """
+import os
+
 import numpy as np
 
-from ..transforms import trans_quat_from_matrix, transform_error
+from ..fileio import atomic_write_text
+from ..geometry import trans_quat_from_matrix, transform_error
+
+__all__ = ["per_collection", "results_dict", "failure_dict", "sensor_table", "collection_table", "table",
+           "results_table", "write_report", "ACCURACY_BARS"]
 
 OUTLIER_NRMS = 3.0
+#: Accuracy bars (translation mm, rotation deg) a calibrated sensor is checked against.
+ACCURACY_BARS = {"rgb": (2.0, 0.1), "depth": (5.0, 0.2), "lidar3d": (5.0, 0.2), "lidar2d": (5.0, 0.2)}
 
 
 def _rms(x):
@@ -99,7 +108,7 @@ def sensor_table(res):
                      _fmt(s["rms"], 1e3 if mm else 1.0), "mm" if mm else "px", str(s["n_residuals"]),
                      _fmt(s["sigma_translation_mm"]), _fmt(s["sigma_rotation_deg"], nd=4),
                      _fmt(s["error_translation_mm"]), _fmt(s["error_rotation_deg"], nd=4)))
-    return _table(rows)
+    return table(rows)
 
 
 def collection_table(res):
@@ -108,11 +117,49 @@ def collection_table(res):
     rows = [("collection",) + tuple(f"{n} [{'mm' if res['sensors'][n]['units'] == 'm' else 'px'}]" for n in names)]
     for c, d in res["collections"].items():
         rows.append((c,) + tuple(_fmt(d.get(n), 1e3 if res["sensors"][n]["units"] == "m" else 1.0) for n in names))
-    return _table(rows)
+    return table(rows)
 
 
-def _table(rows):
+def table(rows):
     w = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
     lines.insert(1, "  ".join("-" * x for x in w))
     return "\n".join(lines)
+
+
+def _f(v, fmt):
+    return "-" if v is None else format(v, fmt)
+
+
+def results_table(results):
+    """Rows of text: one line per sensor with RMS, sigma and (if known) error vs ground truth and
+    whether it is within its :data:`ACCURACY_BARS`."""
+    head = (f"{'sensor':14s} {'modality':8s} {'RMS':>10s} {'n':>6s} {'σ t [mm]':>9s} {'σ r [deg]':>9s}"
+            f" {'err t [mm]':>10s} {'err r [deg]':>11s} {'bar':>5s}")
+    rows = [head, "-" * len(head)]
+    for name, s in sorted(results.get("sensors", {}).items()):
+        bar = ACCURACY_BARS.get(s.get("modality"), (5.0, 0.2))
+        et, er = s.get("error_translation_mm"), s.get("error_rotation_deg")
+        verdict = "-" if et is None or er is None else ("ok" if et <= bar[0] and er <= bar[1] else "MISS")
+        rms = f"{_f(s.get('rms'), '.4g')} {s.get('units', '')}"
+        rows.append(f"{name:14s} {s.get('modality', ''):8s} {rms:>10s} {s.get('n_residuals', 0):6d}"
+                    f" {_f(s.get('sigma_translation_mm'), '9.3f')} {_f(s.get('sigma_rotation_deg'), '9.4f')}"
+                    f" {_f(et, '10.3f')} {_f(er, '11.4f')} {verdict:>5s}")
+    return rows
+
+
+def write_report(path, results, dataset, wall_time):
+    """Write a Markdown report of one calibration run atomically; print its table; return ``path``."""
+    rows = results_table(results)
+    for r in rows:
+        print(r, flush=True)
+    n_coll = len(dataset.get("collections", {}))
+    text = "\n".join([
+        "# Calibration report", "",
+        f"- status: {results.get('status')} ({results.get('message', '')})",
+        f"- collections: {n_coll}; solver iterations: {results.get('iterations')}; "
+        f"solve time: {results.get('elapsed', 0):.2f} s; whole run: {wall_time:.1f} s",
+        f"- calibrated URDF: {results.get('outputs', {}).get('urdf')}", "",
+        "Accuracy bars: cameras 2 mm / 0.1°, LiDARs 5 mm / 0.2°.", "",
+        "```", *rows, "```", ""])
+    return atomic_write_text(os.path.abspath(path), text)

@@ -337,7 +337,7 @@ def sum_sq(blocks):
 
 def exp_increment(delta):
     """(4, 4) ``[R(w) | t]`` from a 6-vector ``[w, t]``."""
-    from ..transforms import matrix_from_rotvec
+    from ..geometry import matrix_from_rotvec
     T = np.eye(4)
     T[:3, :3] = matrix_from_rotvec(delta[:3])
     T[:3, 3] = delta[3:6]

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import normal
-from .covariance import check_observability
-from .errors import CalibrationError
+from .uncertainty import check_observability
+from ..errors import CalibrationError
 from .residuals import apply_step, evaluate, reweight, sum_sq
 
 

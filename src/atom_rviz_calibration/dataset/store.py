@@ -1,7 +1,4 @@
-"""The incremental, thread-safe dataset store the collect_data node writes through.
-
-Import it from :mod:`atom_rviz_calibration.dataset` (``from .dataset import DatasetStore``).
-"""
+"""The incremental, thread-safe dataset store the collect_data node writes through."""
 import copy
 import datetime
 import getpass
@@ -11,10 +8,10 @@ import threading
 
 import numpy as np
 
-from . import dataset as ds
-from .dataset_check import check_collection
-from .dataset_files import check_side_file_name, write_image, write_pcd
-from .errors import DatasetError
+from ..errors import DatasetError
+from . import file as ds
+from .check import check_collection
+from .files import check_side_file_name, write_image, write_pcd
 from .selection import describe_keys
 
 __all__ = ["DatasetStore"]

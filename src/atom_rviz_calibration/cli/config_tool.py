@@ -23,9 +23,8 @@ import math
 import sys
 import traceback
 
-from .config import find_package_config, load_config, save_config
-from .config_schema import schema
-from .errors import ConfigError
+from ..config import find_package_config, load_config, save_config, schema_lists
+from ..errors import ConfigError
 
 __all__ = ["main", "run"]
 
@@ -84,7 +83,7 @@ def _run(argv, stdin):
     try:
         args = _parser().parse_args(argv)
         if args.command == "schema":
-            return 0, dict({"ok": True}, **schema())
+            return 0, dict({"ok": True}, **schema_lists())
         if args.command == "find":
             try:
                 return 0, {"ok": True, "path": find_package_config(args.target)}
@@ -121,5 +120,5 @@ def main(argv=None):
     sys.exit(code)
 
 
-if __name__ == "__main__":  # python3 -m atom_rviz_calibration.config_tool
+if __name__ == "__main__":  # python3 -m atom_rviz_calibration.cli.config_tool
     main()

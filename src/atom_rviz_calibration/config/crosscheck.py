@@ -5,8 +5,8 @@ every link named by the config exists in the robot description (URDF, or xacro e
 import os
 import xml.etree.ElementTree as ET
 
-from .config_schema import DERIVED_KEYS, _Checker, _suggest, normalise
-from .errors import ConfigError, Problem
+from .schema import DERIVED_KEYS, _Checker, _suggest, normalise
+from ..errors import ConfigError, Problem
 
 __all__ = ["check", "validate", "urdf_names"]
 

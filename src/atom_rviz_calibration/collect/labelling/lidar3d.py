@@ -114,7 +114,7 @@ def label_cloud(points, rings, seed, pattern, radius=None, threshold=0.03, rng_s
         Ring (laser) index per point; estimated from the elevation angle when None.
     seed : ndarray, shape (3,)
         A point near the board's centre, sensor frame, metres.
-    pattern : atom_rviz_calibration.patterns.Pattern
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern
     radius : float, optional
         Search radius around the seed, metres (default: 1.25 x the board's half-diagonal).
     threshold : float

@@ -7,7 +7,7 @@ pattern pose that no residual sees is also invisible to the global parameters).
 import numpy as np
 
 from . import normal
-from .errors import UnobservableError
+from ..errors import UnobservableError
 from .residuals import sum_sq
 
 RCOND = 1e-10

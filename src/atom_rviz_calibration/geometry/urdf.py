@@ -9,18 +9,9 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from ..errors import UrdfError
 from .transforms import (concat, invert, matrix_from_rotvec, matrix_from_xyz_rpy, transform,
                          xyz_rpy_from_matrix)
-
-try:  # errors.py belongs to the data layer; keep working before it exists
-    from .errors import AtomError as _Base
-except ImportError:  # pragma: no cover
-    _Base = Exception
-
-
-class UrdfError(_Base):
-    """A robot description that cannot be read or lacks what was asked of it."""
-
 
 MOVING_TYPES = ("revolute", "continuous", "prismatic")
 
@@ -241,19 +232,3 @@ def update_joint_origins_text(text, origins, source="<string>"):
             new_body = body[:om.start()] + new_origin + body[om.end():]
         text = text[:m.start(1)] + new_body + text[m.end(1):]
     return text
-
-
-def write_text_atomic(path, text):
-    """Write ``text`` to ``path`` atomically (temp file in the same folder, fsync, rename)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    tmp = os.path.join(folder, f".{os.path.basename(path)}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)

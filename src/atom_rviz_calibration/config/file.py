@@ -42,11 +42,11 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString, SingleQuotedScalarString
 
-from .config_paths import find_package, resolve_path
-from .config_schema import V2_PATTERN_NAME, plain
-from .config_validate import check, validate
-from .errors import ConfigError, Problem
-from .fileio import atomic_write_bytes
+from .paths import find_package, resolve_path
+from .schema import V2_PATTERN_NAME, plain
+from .crosscheck import check, validate
+from ..errors import ConfigError, Problem
+from ..fileio import atomic_write_bytes
 
 __all__ = ["CalibrationConfig", "load_config", "save_config", "apply_changes", "resolve_path",
            "validate", "find_package", "find_package_config", "dump_yaml"]

@@ -14,7 +14,7 @@ import os
 import re
 import xml.etree.ElementTree as ET
 
-from .errors import ConfigError, Problem
+from ..errors import ConfigError, Problem
 
 __all__ = ["resolve_path", "find_package"]
 

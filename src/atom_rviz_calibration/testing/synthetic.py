@@ -8,10 +8,10 @@ Returns the dataset dict (docs/dataset.md layout, clouds kept in memory) plus th
 """
 import numpy as np
 
-from ..patterns import Pattern
-from ..transforms import (concat, invert, matrix_from_rotvec, matrix_from_rpy, perturb, trans_quat_from_matrix,
-                          transform)
-from . import camera as cam
+from ..dataset import sensor_entry
+from ..geometry import (Pattern, concat, invert, matrix_from_rotvec, matrix_from_rpy, perturb, trans_quat_from_matrix,
+                        transform, xyz_rpy_from_matrix)
+from ..optim import camera as cam
 
 PATTERN = {"link": "pattern_1", "parent_link": "world", "fixed": False, "pattern_type": "chessboard",
            "dimension": {"x": 9, "y": 7}, "size": 0.1, "inner_size": None, "border_size": {"x": 0.05, "y": 0.05}}
@@ -156,17 +156,15 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
     sensors_d = {}
     for s in sensors:
         parent, child, _ = NOMINAL[s]
-        chain = {"tripod_top": ["world-base_link", "base_link-tripod_top"], "ee_link": ["world-base_link",
-                 "base_link-ee_link"], "base_link": ["world-base_link"]}[parent] + [f"{parent}-{child}"]
+        chain = {"tripod_top": [("world", "base_link"), ("base_link", "tripod_top")],
+                 "ee_link": [("world", "base_link"), ("base_link", "ee_link")],
+                 "base_link": [("world", "base_link")]}[parent] + [(parent, child)]
         frame = child
         if MODALITY[s] == "rgb":
-            chain.append(f"{child}-{s}_optical")
+            chain.append((child, f"{s}_optical"))
             frame = f"{s}_optical"
-        sensors_d[s] = {"_name": s, "modality": MODALITY[s], "parent": frame, "calibration_parent": parent,
-                        "calibration_child": child, "topic": f"/{s}", "msg_type": "Image",
-                        "chain": [{"key": k, "parent": k.split("-")[0], "child": k.split("-")[1]} for k in chain]}
-        if MODALITY[s] == "rgb":
-            sensors_d[s]["camera_info"] = dict(INFO)
+        sensors_d[s] = sensor_entry(s, MODALITY[s], frame, parent, child, f"/{s}", chain,
+                                    dict(INFO) if MODALITY[s] == "rgb" else None)
     cfg = {"world_link": "world", "anchored_sensor": anchored,
            "calibration_patterns": {"pattern_1": pcfg}, "sensors": {}}
     dataset = {"_metadata": {"version": "3.0"}, "calibration_config": cfg, "sensors": sensors_d,
@@ -185,7 +183,6 @@ def urdf_text(atomic=None, sensors=tuple(NOMINAL)):
 
     ``ee_link`` hangs off ``base_link`` by a floating joint (the arm is not modelled).
     """
-    from ..transforms import xyz_rpy_from_matrix
     atomic = atomic or {}
 
     def joint(name, parent, child, T, jtype="fixed"):

@@ -12,15 +12,14 @@ import threading
 
 import numpy as np
 
-from .dataset_check import check_dataset
-from .dataset_files import check_side_file_name, read_image, read_pcd, write_image, write_pcd
-from .errors import DatasetError
-from .fileio import atomic_write_bytes
+from ..errors import DatasetError
+from ..fileio import atomic_write_bytes
+from .check import check_dataset
+from .files import check_side_file_name, read_image, read_pcd
 from .selection import describe_keys
 
-__all__ = ["DATASET_FILE", "collection_key", "dataset_folder", "dataset_file", "load_dataset",
-           "save_dataset", "load_sensor_data", "DatasetStore", "write_image", "read_image",
-           "write_pcd", "read_pcd", "check_dataset", "dumps"]
+__all__ = ["DATASET_FILE", "DATASET_VERSION", "collection_key", "dataset_folder", "dataset_file", "load_dataset",
+           "save_dataset", "load_sensor_data", "dumps"]
 
 DATASET_FILE = "dataset.json"
 DATASET_VERSION = "3.0"
@@ -234,11 +233,3 @@ def _bgr(image):
     if image.ndim == 2 or image.shape[2] == 1:
         return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
     return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR) if image.shape[2] == 4 else image
-
-
-def __getattr__(name):
-    """``DatasetStore`` lives in :mod:`.dataset_store` (which uses this module); re-export it lazily."""
-    if name == "DatasetStore":
-        from .dataset_store import DatasetStore
-        return DatasetStore
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

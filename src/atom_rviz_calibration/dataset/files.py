@@ -9,8 +9,8 @@ import os
 
 import numpy as np
 
-from .errors import DatasetError
-from .fileio import atomic_write_bytes
+from ..errors import DatasetError
+from ..fileio import atomic_write_bytes
 
 __all__ = ["write_image", "read_image", "write_pcd", "read_pcd", "check_side_file_name"]
 

@@ -16,7 +16,7 @@ Pure Python (OpenCV 4.6's old aruco API); never imports rospy.
 import cv2
 import numpy as np
 
-from . import LabellingError
+from ...errors import LabellingError
 
 MIN_CHARUCO_CORNERS = 6
 _SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
@@ -101,7 +101,7 @@ def detect_corners(image, pattern, K=None, D=None):
     Parameters
     ----------
     image : ndarray, shape (h, w) or (h, w, 3) bgr, uint8
-    pattern : atom_rviz_calibration.patterns.Pattern
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern
     K : ndarray, shape (3, 3), optional
         Camera matrix (ChArUco interpolation uses it when given).
     D : ndarray, shape (k,), optional

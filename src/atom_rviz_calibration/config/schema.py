@@ -1,7 +1,7 @@
 """The config.yml schema: normalise a parsed file to the version-3 form, collecting every problem.
 
 :func:`normalise` checks structure and types while converting (unknown / missing keys, wrong
-types, out-of-range numbers); :mod:`.config_validate` adds the cross-checks (anchored sensor,
+types, out-of-range numbers); :mod:`.crosscheck` adds the cross-checks (anchored sensor,
 links present in the robot description). Problem keys are dotted keys of the *normalised* form, so a
 version-2 file's singular ``calibration_pattern.size`` is reported as
 ``calibration_patterns.pattern_1.size`` (the name the panel and the save changes use).
@@ -9,13 +9,15 @@ version-2 file's singular ``calibration_pattern.size`` is reported as
 import difflib
 import math
 
-from .config_paths import resolve_path
-from .errors import ConfigError, Problem
+from .paths import resolve_path
+from ..errors import ConfigError, Problem
 
-__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "PATTERN_TYPES", "ARUCO_DICTIONARIES",
-           "schema", "V2_PATTERN_NAME"]
+__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "MSG_TYPES", "PATTERN_TYPES", "ARUCO_DICTIONARIES",
+           "schema_lists", "V2_PATTERN_NAME"]
 
 MODALITIES = ("rgb", "depth", "lidar3d", "lidar2d")
+#: The ROS message type (sensor_msgs) each modality's topic carries.
+MSG_TYPES = {"rgb": "Image", "depth": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
 PATTERN_TYPES = ("chessboard", "charuco")
 # OpenCV's predefined ArUco dictionaries (cv2.aruco.DICT_*), in OpenCV's order; present in every
 # OpenCV from 3.4 on, so a config valid here detects with the user's OpenCV.
@@ -39,10 +41,10 @@ _NAME_HINTS = (("depth", ("depth",)),
                ("lidar3d", ("points", "cloud", "velodyne", "lidar3d", "3dlidar", "ouster")),
                ("lidar2d", ("scan", "laser", "lidar2d", "2dlidar")),
                ("rgb", ("image", "rgb", "camera")))
-_MSG_TYPES = {"PointCloud2": "lidar3d", "LaserScan": "lidar2d"}
+_MSG_TYPES = {t: m for m, t in MSG_TYPES.items() if t != "Image"}  # a message type only one modality uses
 
 
-def schema():
+def schema_lists():
     """The lists a config editor offers: ``{"modalities", "pattern_types", "dictionaries"}``."""
     return {"modalities": list(MODALITIES), "pattern_types": list(PATTERN_TYPES),
             "dictionaries": list(ARUCO_DICTIONARIES)}
@@ -322,7 +324,7 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
     Returns
     -------
     (dict, list of Problem)
-        The normalised data (see :mod:`atom_rviz_calibration.config`) and the problems found.
+        The normalised data (see :mod:`atom_rviz_calibration.config.file`) and the problems found.
         A value with a problem is kept as written (None when missing).
     """
     problems = []

@@ -10,15 +10,16 @@ reprojection on (held-out) collections. Pure numpy / OpenCV; never imports rospy
 """
 import numpy as np
 
-from .optim import camera as cam
-from .optim.errors import DatasetError
-from .optim.frames import chain_product
-from .optim.initial import pnp
-from .optim.observations import camera_corners, lidar_points
-from .patterns import Pattern
-from .transforms import invert, transform_error, transform_points
+from ..config import MODALITIES
+from ..errors import DatasetError
+from ..geometry import Pattern, invert, transform_error, transform_points
+from . import camera as cam
+from .frames import chain_product
+from .initial import pnp
+from .observations import camera_corners, lidar_points
 
-__all__ = ["sensor_pose", "truth_errors", "camera_to_camera", "lidar_to_camera", "evaluate"]
+__all__ = ["sensor_pose", "atomic_transform", "truth_errors", "camera_to_camera", "lidar_to_camera",
+           "evaluate_calibration"]
 
 
 def _chain(sd):
@@ -129,7 +130,7 @@ def lidar_to_camera(dataset, ckeys, lidar, camera, load_data, pattern_name=None)
     return float(np.sqrt(np.mean(d * d))), len(d)
 
 
-def evaluate(dataset, load_data, truth=None, test_collections=None, pattern_name=None):
+def evaluate_calibration(dataset, load_data, truth=None, test_collections=None, pattern_name=None):
     """All metrics, for the test collections (and the train collections, for reference).
 
     Returns
@@ -146,7 +147,7 @@ def evaluate(dataset, load_data, truth=None, test_collections=None, pattern_name
     train = [k for k in keys if k not in set(test)]
     sensors = dataset.get("sensors") or {}
     cams = [s for s, d in sensors.items() if d.get("modality") == "rgb"]
-    lidars = [s for s, d in sensors.items() if d.get("modality") in ("lidar3d", "lidar2d", "depth")]
+    lidars = [s for s, d in sensors.items() if d.get("modality") in MODALITIES and d.get("modality") != "rgb"]
     pairs = []
     for kind, fn, A, Bs in (("camera-camera", camera_to_camera, cams, cams), ("lidar-camera", None, lidars, cams)):
         for a in A:

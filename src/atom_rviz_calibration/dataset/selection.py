@@ -18,7 +18,7 @@ import ast
 import operator
 import re
 
-from .errors import SelectionError
+from ..errors import SelectionError
 
 __all__ = ["select_collections", "select_sensors", "compile_lambda", "describe_keys"]
 

@@ -10,10 +10,10 @@ import json
 import os
 import sys
 
-from . import evaluation
-from .optim.errors import AtomError, DatasetError
-from .optim.export import load_truth
-from .optim.report import _table
+from ..dataset import load_dataset, load_sensor_data, select_collections
+from ..errors import AtomError, DatasetError
+from ..fileio import atomic_write_bytes
+from ..optim import evaluate_calibration, load_truth, table
 
 
 def build_parser():
@@ -35,11 +35,11 @@ def format_report(res):
     if res.get("truth"):
         rows = [("sensor", "err_t mm", "err_r deg")]
         rows += [(s, _fmt(e["translation_mm"]), _fmt(e["rotation_deg"], 4)) for s, e in res["truth"].items()]
-        lines += ["Error vs ground truth", _table(rows), ""]
+        lines += ["Error vs ground truth", table(rows), ""]
     rows = [("kind", "from", "to", "test RMS px", "n", "train RMS px", "n")]
     rows += [(p["kind"], p["from"], p["to"], _fmt(p["test_rms_px"]), str(p["test_n"]), _fmt(p["train_rms_px"]),
               str(p["train_n"])) for p in res["pairs"]]
-    lines += [f"Reprojection ({len(res['test'])} test / {len(res['train'])} train collections)", _table(rows)]
+    lines += [f"Reprojection ({len(res['test'])} test / {len(res['train'])} train collections)", table(rows)]
     return "\n".join(lines)
 
 
@@ -48,14 +48,12 @@ def run(args):
     try:
         if not os.path.isfile(args.json_file):
             raise DatasetError(f"-json: dataset file '{args.json_file}' does not exist")
-        from . import dataset as dl  # noqa: PLC0415
-        from . import selection  # noqa: PLC0415
-        d = dl.load_dataset(args.json_file)
+        d = load_dataset(args.json_file)
         folder = os.path.dirname(os.path.abspath(args.json_file))
-        test = (selection.select_collections(args.test_collections, sorted(d.get("collections") or {}))
+        test = (select_collections(args.test_collections, sorted(d.get("collections") or {}))
                 if args.test_collections else None)
         truth = load_truth(args.ground_truth, d) if args.ground_truth else None
-        res = evaluation.evaluate(d, lambda c, s: dl.load_sensor_data(folder, d, c, s), truth, test)
+        res = evaluate_calibration(d, lambda c, s: load_sensor_data(folder, d, c, s), truth, test)
     except AtomError as exc:
         return 2, {"error": str(exc)}
     return 0, res
@@ -69,7 +67,6 @@ def main(argv=None):
         return code
     print(format_report(res))
     if args.results_file:
-        from .fileio import atomic_write_bytes  # noqa: PLC0415
         atomic_write_bytes(os.path.abspath(args.results_file), json.dumps(res, indent=1).encode())
     return 0
 

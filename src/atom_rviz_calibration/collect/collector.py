@@ -10,21 +10,16 @@ import threading
 
 import numpy as np
 
-from .errors import AtomError, DatasetError
+from ..errors import CollectError, DatasetError
 from .labelling.camera import detect_corners
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
 
-MSG_TYPES = {"rgb": "Image", "depth": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
 LIDARS = ("lidar3d", "lidar2d")
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
 #: A message this many seconds older than its sensor's previous one means time jumped back.
 TIME_JUMP = 1.0
-
-
-class CollectError(AtomError):
-    """A collection that cannot be saved now (missing message, out of sync, missing TF)."""
 
 
 class Observation:

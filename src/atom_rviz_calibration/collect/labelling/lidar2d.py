@@ -31,7 +31,7 @@ def label_scan(ranges, angle_min, angle_increment, seed, pattern, range_max=None
         Radians.
     seed : ndarray, shape (2,) or (3,)
         A point near the board, sensor frame, metres (z ignored, kept in ``centre``).
-    pattern : atom_rviz_calibration.patterns.Pattern
+    pattern : atom_rviz_calibration.geometry.patterns.Pattern
     range_max : float, optional
     threshold : float
         Line-fit RMS limit, metres.

@@ -11,22 +11,15 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from .transforms import matrix_from_trans_quat, trans_quat_from_matrix
-from .urdf import UrdfError, update_joint_origins_text, write_text_atomic
-
-try:  # errors.py belongs to the data layer
-    from .errors import AtomError as _Base
-except ImportError:  # pragma: no cover
-    _Base = Exception
+from ..geometry import matrix_from_trans_quat, trans_quat_from_matrix
+from ..errors import InitialEstimateError, UrdfError
+from ..fileio import atomic_write_text
+from ..geometry import update_joint_origins_text
 
 #: Largest accepted | |q| - 1 | of a pose update's quaternion (RViz sends unit quaternions).
 QUAT_NORM_TOLERANCE = 1e-2
 #: Largest accepted translation component of a pose update, metres (guards against garbage).
 MAX_TRANSLATION = 1e4
-
-
-class InitialEstimateError(_Base):
-    """A pose update, sensor name or save request that cannot be honoured."""
 
 
 def pose_from_msg_values(trans, quat, what="pose"):
@@ -221,7 +214,7 @@ def save_initial_estimate(poses, description_text, output_path, expanded_urdf=No
             if not output_path.endswith(".urdf"):
                 output_path += ".urdf"
     try:
-        write_text_atomic(output_path, text)
+        atomic_write_text(output_path, text)
     except OSError as exc:
         raise InitialEstimateError(f"cannot write the initial estimate to '{output_path}': {exc}") from exc
     return output_path

@@ -5,7 +5,7 @@ finite number, got 'abc'``.
 import math
 import os
 
-from .config_schema import MODALITIES
+from ..config import MODALITIES
 
 __all__ = ["check_dataset", "check_collection", "MAX_ERRORS"]
 

@@ -1,0 +1,37 @@
+"""The dataset's ``sensors.<name>`` entry (layout: docs/dataset.md), built in one place."""
+from ..config import MSG_TYPES
+from ..errors import DatasetError
+
+__all__ = ["sensor_entry"]
+
+
+def sensor_entry(name, modality, link, parent_link, child_link, topic, chain, camera_info=None):
+    """One sensor's entry of the dataset's ``sensors`` section.
+
+    Parameters
+    ----------
+    name : str
+    modality : str
+        One of the config's modalities (rgb, depth, lidar3d, lidar2d).
+    link : str
+        The sensor's data frame (its messages' ``frame_id``).
+    parent_link, child_link : str
+        The atomic transform being calibrated: ``parent_link -> child_link``.
+    topic : str
+    chain : sequence of (str, str)
+        ``(parent, child)`` of every transform from the world link down to ``link``.
+    camera_info : dict, optional
+        A camera's sensor_msgs/CameraInfo as a dict (rgb and depth sensors).
+
+    Returns
+    -------
+    dict
+    """
+    if modality not in MSG_TYPES:
+        raise DatasetError(f"sensors.{name}.modality: expected one of {', '.join(MSG_TYPES)}, got {modality!r}")
+    entry = {"_name": name, "modality": modality, "parent": link, "calibration_parent": parent_link,
+             "calibration_child": child_link, "topic": topic, "msg_type": MSG_TYPES[modality],
+             "chain": [{"key": f"{p}-{c}", "parent": p, "child": c} for p, c in chain]}
+    if camera_info is not None:
+        entry["camera_info"] = camera_info
+    return entry
