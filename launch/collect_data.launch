@@ -1,4 +1,4 @@
-<!-- Data collection: label every sensor and serve save/delete/get (SPEC §3, §6).
+<!-- Data collection: label every sensor and serve save/delete/get.
      The atomic transforms come from TF: from the bag, from your robot_state_publisher, or from
      set_initial_estimate (run_robot_state_publisher:=true publishes the nominal description). -->
 <launch>

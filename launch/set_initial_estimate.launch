@@ -1,4 +1,4 @@
-<!-- Initial estimate: interactive markers for every non-anchored sensor (SPEC §3, §6).
+<!-- Initial estimate: interactive markers for every non-anchored sensor.
      robot_state_publisher gets the description with the atomic joints made `floating`, because
      set_initial_estimate broadcasts those joints on /tf itself (two publishers of one transform
      would fight). Set run_robot_state_publisher:=false if your bringup already runs one; it must

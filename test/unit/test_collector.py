@@ -1,4 +1,4 @@
-"""Tests for collector.py: labelling accuracy against the demo simulator's truth, sync checks, saving
+"""Tests for collect.Collector: labelling accuracy against the demo simulator's truth, sync checks, saving
 through the real DatasetStore (side files, restart, concurrent saves, SIGKILL mid-save), still detection.
 
 Tolerances: corners RMS <= 0.1 px and max <= 0.25 px of the exact projection (2 grey-level image

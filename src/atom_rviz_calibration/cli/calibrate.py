@@ -12,6 +12,7 @@ import signal
 import sys
 import time
 
+from ..config import MODALITIES
 from ..dataset import load_dataset, load_sensor_data, select_collections, select_sensors
 from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
 from ..fileio import atomic_write_bytes
@@ -33,7 +34,7 @@ def parse_args(argv):
 
 
 def _load(path):
-    """(dataset dict, folder, load_data callable) via the data layer."""
+    """(dataset dict, folder, load_data callable) of the dataset file at ``path``."""
     if not os.path.isfile(path):
         raise DatasetError(f"-json: dataset file '{path}' does not exist")
     d = load_dataset(path)
@@ -51,7 +52,7 @@ def options_from_args(args, dataset):
         sensors = select_sensors(args.sensor_selection_function, list(dataset.get("sensors") or {}))
     if args.collection_selection_function:
         collections = select_collections(args.collection_selection_function, sorted(dataset.get("collections") or {}))
-    sigma = {"rgb": args.rgb_sigma, "lidar3d": args.lidar_sigma, "lidar2d": args.lidar_sigma, "depth": args.lidar_sigma}
+    sigma = {m: args.rgb_sigma if m == "rgb" else args.lidar_sigma for m in MODALITIES}  # px for cameras, else m
     return Options(sigma=sigma, optimize_intrinsics=args.optimize_intrinsics,
                    use_incomplete_collections=args.use_incomplete_collections,
                    remove_partial_detections=args.remove_partial_detections, sample_residuals=args.sample_residuals,

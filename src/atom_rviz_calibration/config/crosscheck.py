@@ -5,7 +5,7 @@ every link named by the config exists in the robot description (URDF, or xacro e
 import os
 import xml.etree.ElementTree as ET
 
-from .schema import DERIVED_KEYS, _Checker, _suggest, normalise
+from .schema import DERIVED_KEYS, Checker, suggest, normalise
 from ..errors import ConfigError, Problem
 
 __all__ = ["check", "validate", "urdf_names"]
@@ -51,7 +51,7 @@ def _check_links(c, data, links, joints, where):
     def check(key, name, what="link"):
         names = links if what == "link" else joints
         if isinstance(name, str) and name and name not in names:
-            c.add(key, f"{what} '{name}' is not in the robot description {where}{_suggest(name, names)}")
+            c.add(key, f"{what} '{name}' is not in the robot description {where}{suggest(name, names)}")
 
     check("world_link", data.get("world_link"))
     for s, sensor in data.get("sensors", {}).items():
@@ -68,10 +68,10 @@ def _check_links(c, data, links, joints, where):
 def check(raw, links=None, base_dir=None, msg_type_lookup=None, package_resolver=None):
     """Normalise and cross-check a parsed config: ``(data, problems)``; see :func:`validate`."""
     data, problems = normalise(raw, base_dir, msg_type_lookup, package_resolver)
-    c = _Checker(problems)
+    c = Checker(problems)
     anchored = data["anchored_sensor"]
     if isinstance(anchored, str) and anchored not in data["sensors"]:
-        c.add("anchored_sensor", f"'{anchored}' is not a sensor{_suggest(anchored, data['sensors'])}; "
+        c.add("anchored_sensor", f"'{anchored}' is not a sensor{suggest(anchored, data['sensors'])}; "
                                  f"sensors: {', '.join(data['sensors']) or '(none)'}")
     joints = None
     where = "given"

@@ -14,8 +14,8 @@ dict in the version-3 form with these keys, always present:
 ``world_link``                 str
 ``anchored_sensor``            str or None (``""`` in the file means None)
 ``max_duration_between_msgs``  float, **seconds**. Version-3 files state seconds; version-2 files
-                               (the dissertation's listing 4.1) state **milliseconds**, which are
-                               divided by 1000 here and multiplied back when saving.
+                               (ATOM's older configs) state **milliseconds**, which are divided by
+                               1000 here and multiplied back when saving.
 ``package_name``               str or None
 ``sensors``                    ``{name: {link, parent_link, child_link, topic_name, modality,
                                throttle}}``; modality is one of rgb, depth, lidar3d, lidar2d

@@ -74,7 +74,8 @@ def _got(value):
     return "nothing" if value is None else f"{value!r} ({kind})"
 
 
-def _suggest(word, choices):
+def suggest(word, choices):
+    """`` (did you mean 'x'?)`` for the choice closest to ``word``, or "" when none is close."""
     close = difflib.get_close_matches(str(word), list(choices), n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
@@ -83,7 +84,7 @@ def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-class _Checker:
+class Checker:
     """Collects problems while reading values out of one mapping."""
 
     def __init__(self, problems):
@@ -95,7 +96,7 @@ class _Checker:
     def unknown(self, mapping, allowed, prefix):
         for k in mapping:
             if k not in allowed:
-                self.add(f"{prefix}{k}", f"unknown key{_suggest(k, allowed)}; expected one of: "
+                self.add(f"{prefix}{k}", f"unknown key{suggest(k, allowed)}; expected one of: "
                                          + ", ".join(a for a in allowed if a != "calibration_pattern"))
 
     def string(self, mapping, name, key, required=True):
@@ -231,7 +232,7 @@ def _pattern(c, name, raw):
     out["dictionary"] = c.string(raw, "dictionary", p + "dictionary", required=charuco)
     if charuco and isinstance(out["dictionary"], str) and out["dictionary"] not in ARUCO_DICTIONARIES:
         c.add(p + "dictionary", f"unknown ArUco dictionary {out['dictionary']!r}"
-              f"{_suggest(out['dictionary'], ARUCO_DICTIONARIES)}; expected one of: "
+              f"{suggest(out['dictionary'], ARUCO_DICTIONARIES)}; expected one of: "
               + ", ".join(ARUCO_DICTIONARIES))
     out["mesh_file"] = c.string(raw, "mesh_file", p + "mesh_file", required=False)
     border = raw.get("border_size")
@@ -328,7 +329,7 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
         A value with a problem is kept as written (None when missing).
     """
     problems = []
-    c = _Checker(problems)
+    c = Checker(problems)
     if not isinstance(raw, dict):
         raise ConfigError(Problem("config", f"expected a mapping at the top level, got {_got(raw)}"))
     raw = plain(raw)  # ruamel scalars (quoted strings, ScalarFloat) -> str, float, ...

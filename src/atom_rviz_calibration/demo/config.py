@@ -1,8 +1,8 @@
 """The demo's calibration configuration (mirrors demo/calibration/config.yml) and its board.
 
 Pure Python; never imports rospy. ``demo_config()`` is the normalised (version 3) dict that
-``config.load_config("demo/calibration/config.yml").data`` gives, so the dataset maker works
-before the data layer exists and a test checks the two agree.
+``config.load_config("demo/calibration/config.yml").data`` gives (a test checks the two agree),
+so the dataset maker needs no YAML parsing.
 """
 import copy
 import os

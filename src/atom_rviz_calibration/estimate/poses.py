@@ -1,6 +1,6 @@
 """Initial-estimate state: the atomic transform of every calibrated sensor, edited by hand.
 
-Pure Python (numpy + urdf.py); never imports rospy. The node ``nodes/set_initial_estimate.py``
+Pure Python (numpy + geometry); never imports rospy. The node ``nodes/set_initial_estimate.py``
 wraps a :class:`SensorPoses` with interactive markers, services and a TF broadcaster.
 
 Frames: the atomic transform of sensor ``s`` is ``T_parent_child`` (4, 4) of the URDF joint that

@@ -1,4 +1,4 @@
-"""collect_data node: label every sensor's stream and save synchronised collections (SPEC §3, §6).
+"""collect_data node: label every sensor's stream and save synchronised collections.
 
 Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan), labels the
 latest message of each on a worker thread, publishes ``/collect_data/<sensor>/labelled``

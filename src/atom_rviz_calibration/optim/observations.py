@@ -54,7 +54,7 @@ def scan_points(data, where):
 
 
 def _cloud_xyz(raw, where):
-    """(n, 3) from whatever the data layer returns for a cloud (array, structured array, dict)."""
+    """(n, 3) from whatever the dataset returns for a cloud (array, structured array, dict; see dataset.load_sensor_data)."""
     if isinstance(raw, dict):
         for key in ("points", "xyz"):
             if key in raw:

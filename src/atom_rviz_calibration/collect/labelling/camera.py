@@ -1,6 +1,6 @@
 """Corner detection in camera images: chessboard and ChArUco, with sub-pixel refinement.
 
-Corner ids follow patterns.py: ``id = iy * nx + ix`` at ``(ix * size, iy * size, 0)`` in the
+Corner ids follow geometry.Pattern: ``id = iy * nx + ix`` at ``(ix * size, iy * size, 0)`` in the
 pattern frame, x along ``dimension.x``. Rejection rules:
 
 - chessboard: the full ``nx x ny`` grid must be found (``findChessboardCorners``), else
@@ -36,7 +36,7 @@ def charuco_board(pattern):
     """OpenCV's ChArUco board (old 4.6 API) for ``pattern``: (nx + 1) x (ny + 1) squares.
 
     OpenCV's corner ``i`` sits at ``((i % nx + 1) * size, (i // nx + 1) * size)`` in its board frame
-    (y pointing down the drawn image), i.e. patterns.py's frame shifted by one square: same ids.
+    (y pointing down the drawn image), i.e. geometry.Pattern's frame shifted by one square: same ids.
     """
     return cv2.aruco.CharucoBoard_create(pattern.nx + 1, pattern.ny + 1, pattern.size,
                                          float(pattern.inner_size or 0.75 * pattern.size),
@@ -74,7 +74,7 @@ def _result(ids, pts):
 
 
 def _canonical_chessboard(grey, pts, nx, ny):
-    """Reorder a full grid (n, 2) so that row-major ids match patterns.py (see module docstring)."""
+    """Reorder a full grid (n, 2) so that row-major ids match geometry.Pattern (see module docstring)."""
     grid = pts.reshape(ny, nx, 2)
     ex, ey = grid[0, 1] - grid[0, 0], grid[1, 0] - grid[0, 0]
     if ex[0] * ey[1] - ex[1] * ey[0] < 0:  # mirrored labelling: flip the rows
