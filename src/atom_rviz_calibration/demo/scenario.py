@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import matrix_from_rotvec, transform
+from .config import demo_pattern
 from .robot import ARM_JOINTS
 
 KINDS = ("all", "no_hand", "high", "side")
@@ -148,7 +149,6 @@ def scenario(n_stops, seed=0, pattern=None):
     list of Stop
     """
     if pattern is None:
-        from .config import demo_pattern  # noqa: PLC0415 (avoid an import cycle)
         pattern = demo_pattern()
     rng = np.random.default_rng([seed, 41])
     stops = []
