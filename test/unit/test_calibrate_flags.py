@@ -64,7 +64,8 @@ def test_describe_flags_prints_one_json_object_with_every_key():
     assert [f["dest"] for f in doc["flags"] if f["required"]] == ["json_file"]
     by_dest = {f["dest"]: f for f in doc["flags"]}
     assert by_dest["noisy_initial_guess"]["default"] is None and len(by_dest["noisy_initial_guess"]["values"]) == 2
-    assert by_dest["sample_residuals"]["type"] == "float" and by_dest["results_file"]["values"][0]["path_mode"] == "save"
+    assert by_dest["sample_residuals"]["type"] == "float"
+    assert by_dest["results_file"]["values"][0]["path_mode"] == "save"
     assert not {"ros_visualization", "show_images", "initial_pose_ghost", "phased_execution",
                 "all_joints_fixed"} & set(by_dest)
 

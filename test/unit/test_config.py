@@ -6,7 +6,8 @@ import sys
 import pytest
 
 from atom_rviz_calibration.config import paths as config_paths
-from atom_rviz_calibration.config import find_package_config, infer_modality, load_config, normalise, resolve_path, validate
+from atom_rviz_calibration.config import (find_package_config, infer_modality, load_config, normalise, resolve_path,
+                                          validate)
 from atom_rviz_calibration.errors import AtomError, ConfigError, Problem
 from config_helpers import DATA, URDF_LINKS, V2, data, keys, message, resolver  # noqa: F401 (fixtures)
 

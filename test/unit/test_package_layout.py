@@ -135,7 +135,8 @@ SCRIPT = r"""
 import glob, importlib, json, os, sys, traceback
 src, root, names = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
 sys.path.insert(0, src)
-devel = glob.glob(os.path.join(root, ".build", "ws", "devel", "lib", "python3*", "dist-packages", "atom_rviz_calibration"))
+devel = glob.glob(os.path.join(root, ".build", "ws", "devel", "lib", "python3*", "dist-packages",
+                               "atom_rviz_calibration"))
 failed = {}
 for name in names:
     for m in [m for m in sys.modules if m == "atom_rviz_calibration" or m.startswith("atom_rviz_calibration.")]:
@@ -204,12 +205,13 @@ def _string_collections(path):
             yield node.lineno, {e.value for e in node.elts}
 
 
-@pytest.mark.parametrize("words,home", [({"rgb", "depth", "lidar3d", "lidar2d"}, "config.schema"),
-                                        ({"chessboard", "charuco"}, "config.schema")])
-def test_one_list_of_modalities_and_of_pattern_types(words, home):
+@pytest.mark.parametrize("words", [{"rgb", "depth", "lidar3d", "lidar2d"}, {"chessboard", "charuco"}])
+def test_one_list_of_modalities_and_of_pattern_types(words):
+    """A literal tuple / list / set of two or more of these names is the one list, in config.schema
+    (subsets such as the image modalities are derived from it)."""
     found = [(n, line) for n, path in MODULES.items() for line, values in _string_collections(path)
-             if len(values & words) >= min(3, len(words))]
-    assert [n for n, _ in found] == [home], found
+             if len(values) >= 2 and values <= words]
+    assert [n for n, _ in found] == ["config.schema"], found
 
 
 def test_modules_are_under_400_lines():

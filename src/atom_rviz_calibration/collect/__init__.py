@@ -1,10 +1,10 @@
 """Data collection: the collector core (latest labelled message per sensor, synchronised,
 atomic saves) and the labelling functions. Pure Python; the collect_data node adapts it to ROS."""
 from ..errors import CollectError
-from .collector import (DEFAULT_SEED, LIDARS, Collector, Labelled, Observation, StillDetector, check_sync,
+from .collector import (DEFAULT_SEED, Collector, Labelled, Observation, StillDetector, check_sync,
                         lidar_points, signature, summary_item)
 from .labelling import LabellingError, detect_corners, label_cloud, label_scan
 
-__all__ = ["CollectError", "DEFAULT_SEED", "LIDARS", "Collector", "Labelled", "Observation", "StillDetector",
+__all__ = ["CollectError", "DEFAULT_SEED", "Collector", "Labelled", "Observation", "StillDetector",
            "check_sync", "lidar_points", "signature", "summary_item", "LabellingError", "detect_corners",
            "label_cloud", "label_scan"]

@@ -10,12 +10,12 @@ import threading
 
 import numpy as np
 
+from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
 from ..errors import CollectError, DatasetError
 from .labelling.camera import detect_corners
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
 
-LIDARS = ("lidar3d", "lidar2d")
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
 #: A message this many seconds older than its sensor's previous one means time jumped back.
@@ -192,7 +192,7 @@ class Collector:
         self._latest_lock = threading.Lock()
         self._latest = {}
         self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
-                      if c["modality"] in LIDARS}
+                      if c["modality"] in LIDAR_MODALITIES}
 
     # ------------------------------------------------------------------------------ labelling
     def set_seed(self, sensor, xyz):
@@ -223,7 +223,7 @@ class Collector:
             else:  # depth: stored, not labelled by this package yet
                 r = {"detected": False}
                 labels[name] = {"detected": False, "idxs": [], "idxs_limit_points": []}
-            if modality in LIDARS and r.get("detected"):
+            if modality in LIDAR_MODALITIES and r.get("detected"):
                 extra["centre"] = np.asarray(r["centre"], dtype=float)[:3]
                 self.seeds[obs.sensor] = extra["centre"].copy()
         return Labelled(obs, labels, extra)
@@ -249,7 +249,7 @@ class Collector:
     # ------------------------------------------------------------------------------ saving
     def _entry(self, item, side_files):
         s, modality, p = item.obs.sensor, self.sensors[item.obs.sensor]["modality"], item.obs.payload
-        if modality in ("rgb", "depth"):
+        if modality in IMAGE_MODALITIES:
             img = p["image"]
             name = f"{s}_{{key}}.png"
             side_files[name] = img

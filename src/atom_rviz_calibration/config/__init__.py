@@ -2,10 +2,11 @@
 kind of value it takes, file references, validation, round-trip load / edit / save. Pure Python."""
 from .file import CalibrationConfig, apply_changes, dump_yaml, find_package_config, load_config, save_config
 from .paths import find_package, resolve_path
-from .schema import (ARUCO_DICTIONARIES, MODALITIES, MSG_TYPES, PATTERN_TYPES, V2_PATTERN_NAME, infer_modality,
-                     normalise, plain, schema_lists)
 from .crosscheck import check, urdf_names, validate
+from .schema import (ARUCO_DICTIONARIES, IMAGE_MODALITIES, LIDAR_MODALITIES, MODALITIES, MSG_TYPES, PATTERN_TYPES,
+                     V2_PATTERN_NAME, infer_modality, normalise, plain, schema_lists)
 
 __all__ = ["CalibrationConfig", "apply_changes", "dump_yaml", "find_package_config", "load_config", "save_config",
-           "find_package", "resolve_path", "ARUCO_DICTIONARIES", "MODALITIES", "MSG_TYPES", "PATTERN_TYPES",
-           "V2_PATTERN_NAME", "infer_modality", "normalise", "plain", "schema_lists", "check", "urdf_names", "validate"]
+           "find_package", "resolve_path", "ARUCO_DICTIONARIES", "IMAGE_MODALITIES", "LIDAR_MODALITIES", "MODALITIES",
+           "MSG_TYPES", "PATTERN_TYPES", "V2_PATTERN_NAME", "infer_modality", "normalise", "plain", "schema_lists",
+           "check", "urdf_names", "validate"]

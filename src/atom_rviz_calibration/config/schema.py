@@ -12,12 +12,14 @@ import math
 from .paths import resolve_path
 from ..errors import ConfigError, Problem
 
-__all__ = ["normalise", "infer_modality", "plain", "MODALITIES", "MSG_TYPES", "PATTERN_TYPES", "ARUCO_DICTIONARIES",
-           "schema_lists", "V2_PATTERN_NAME"]
+__all__ = ["normalise", "infer_modality", "plain", "suggest", "Checker", "MODALITIES", "IMAGE_MODALITIES",
+           "LIDAR_MODALITIES", "MSG_TYPES", "PATTERN_TYPES", "ARUCO_DICTIONARIES", "schema_lists", "V2_PATTERN_NAME"]
 
 MODALITIES = ("rgb", "depth", "lidar3d", "lidar2d")
 #: The ROS message type (sensor_msgs) each modality's topic carries.
 MSG_TYPES = {"rgb": "Image", "depth": "Image", "lidar3d": "PointCloud2", "lidar2d": "LaserScan"}
+IMAGE_MODALITIES = tuple(m for m in MODALITIES if MSG_TYPES[m] == "Image")  # cameras (rgb, depth)
+LIDAR_MODALITIES = tuple(m for m in MODALITIES if MSG_TYPES[m] != "Image")  # scanners (3D, 2D)
 PATTERN_TYPES = ("chessboard", "charuco")
 # OpenCV's predefined ArUco dictionaries (cv2.aruco.DICT_*), in OpenCV's order; present in every
 # OpenCV from 3.4 on, so a config valid here detects with the user's OpenCV.

@@ -29,7 +29,7 @@ from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionRespons
                                        GetDatasetResponse, SaveCollection, SaveCollectionResponse)
 
 from .. import collect as col
-from ..config import MSG_TYPES
+from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
@@ -41,7 +41,7 @@ def observation(sensor, modality, msg, camera_info=None):
     """A ROS message -> :class:`collector.Observation` (arrays only)."""
     header = rc.header_to_dict(msg.header)
     stamp = rc.stamp_to_sec(msg.header.stamp)
-    if modality in ("rgb", "depth"):
+    if modality in IMAGE_MODALITIES:
         img = rc.image_to_numpy(msg)
         enc = msg.encoding
         if modality == "depth" and img.dtype == np.float32:  # PNG has no float: millimetres
@@ -159,7 +159,7 @@ class CollectDataNode:
             self.workers[s].start()
             self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self.workers[s].push, queue_size=1,
                                               buff_size=2 ** 24))
-            if c["modality"] in ("rgb", "depth"):
+            if c["modality"] in IMAGE_MODALITIES:
                 info = self.info_topics[s] = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
                 self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
         self.subs.append(rospy.Subscriber("/joint_states", JointState, self._on_joints, queue_size=50))
@@ -249,7 +249,7 @@ class CollectDataNode:
         s = item.obs.sensor
         label = next(iter(item.labels.values()))
         modality = self.cfg["sensors"][s]["modality"]
-        if modality in ("rgb", "depth"):
+        if modality in IMAGE_MODALITIES:
             if self.pubs[s].get_num_connections() and modality == "rgb":
                 self.pubs[s].publish(rc.numpy_to_image(draw_corners(item.obs.payload["image"], label),
                                                        "bgr8", msg.header))

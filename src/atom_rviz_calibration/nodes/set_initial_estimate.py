@@ -40,6 +40,7 @@ from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInte
                                        SetSensorInteractiveMarker, SetSensorInteractiveMarkerResponse)
 
 from .. import estimate as ie
+from ..config import IMAGE_MODALITIES
 from ..errors import AtomError
 from ..geometry import load_description, trans_quat_from_matrix
 from .node_main import load_node_config, run_node
@@ -55,7 +56,7 @@ def frustum_marker(modality, scale, T_child_link):
     m.pose.orientation.w = 1.0
     R, t = T_child_link[:3, :3], T_child_link[:3, 3]
     s = scale
-    if modality in ("rgb", "depth"):  # optical frame: z forward, x right, y down
+    if modality in IMAGE_MODALITIES:  # optical frame: z forward, x right, y down
         c = [np.zeros(3)] + [np.array([x, y, 1.0]) * s * 0.6 for x, y in ((-.5, -.4), (.5, -.4), (.5, .4), (-.5, .4))]
         segs = [(0, i) for i in range(1, 5)] + [(1, 2), (2, 3), (3, 4), (4, 1)]
         pts = [(R @ c[a] + t, R @ c[b] + t) for a, b in segs]
