@@ -33,7 +33,7 @@ fi
 
 say "pytest: test/unit"
 set +e
-( cd "$ROOT" && python3 -m pytest test/unit -q -p no:cacheprovider --timeout=600 \
+( cd "$ROOT" && python3 -m pytest test/unit -q -rs -p no:cacheprovider --timeout=600 \
     --junitxml="$RESULTS/pytest.xml" ) 2>&1 | tee "$RESULTS/pytest.log"
 PYTEST_RC=${PIPESTATUS[0]}
 set -e
@@ -43,20 +43,18 @@ set +e
 ( cd "$ATOM_WS" && catkin_make run_tests -j1 >"$RESULTS/rostest.log" 2>&1 )
 set -e
 grep -E '^\s*(\[ROSTEST\]|\[ROSUNIT\]|SUMMARY|\* RESULT|\* TESTS|\* ERRORS|\* FAILURES)' "$RESULTS/rostest.log" || true
-catkin_test_results "$ATOM_WS/build/test_results" --all >"$RESULTS/rostest_summary.txt" 2>&1
-ROSTEST_RC=$?
-cat "$RESULTS/rostest_summary.txt" | tail -n 30
-
-# One plain closing line for both runners (greps that find nothing are not errors here).
 set +e
-py_passed=$(grep -oE '[0-9]+ passed' "$RESULTS/pytest.log" | tail -1 | grep -oE '[0-9]+' || echo 0)
-py_failed=$(grep -oE '[0-9]+ (failed|error)' "$RESULTS/pytest.log" | awk '{s+=$1} END {print s+0}')
-read -r rt_total rt_err rt_fail < <(sed -nE 's/^Summary: ([0-9]+) tests, ([0-9]+) errors, ([0-9]+) failures.*/\1 \2 \3/p' "$RESULTS/rostest_summary.txt" | tail -1)
-rt_total=${rt_total:-0}; rt_err=${rt_err:-0}; rt_fail=${rt_fail:-0}
-rt_bad=$((rt_err + rt_fail))
-if [ "$rt_total" -eq 0 ]; then ROSTEST_RC=1; say "no rostest result was produced (see $RESULTS/rostest.log)"; fi
-passed=$((py_passed + rt_total - rt_bad)); failed=$((py_failed + rt_bad))
-[ "$PYTEST_RC" -eq 0 ] || [ "$failed" -gt 0 ] || failed=1
+catkin_test_results "$ATOM_WS/build/test_results" >"$RESULTS/rostest_summary.txt" 2>&1
+ROSTEST_RC=$?
+set -e
+
+# One closing line for both runners, counted from the JUnit files (each test case once; every
+# skipped test named with its reason).
 say "results in $RESULTS"
-echo "$passed passed, $failed failed"
-[ "$PYTEST_RC" -eq 0 ] && [ "$ROSTEST_RC" -eq 0 ]
+[ -f "$RESULTS/pytest.xml" ] || say "pytest wrote no result file (see $RESULTS/pytest.log)"
+set +e
+/usr/bin/python3 "$ROOT/tools/junit_summary.py" "$RESULTS/pytest.xml" "$ATOM_WS/build/test_results" \
+  | tee "$RESULTS/summary.txt"
+SUMMARY_RC=${PIPESTATUS[0]}
+set -e
+[ "$PYTEST_RC" -eq 0 ] && [ "$ROSTEST_RC" -eq 0 ] && [ "$SUMMARY_RC" -eq 0 ] && [ -f "$RESULTS/pytest.xml" ]
