@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp rospy rviz pluginlib std_msgs geometry_msgs sensor_msgs visualization_msgs
-  interactive_markers tf2_ros message_generation)
+  interactive_markers tf2_ros std_srvs message_generation)
 
 catkin_python_setup()
 
@@ -19,7 +19,7 @@ add_service_files(FILES
 add_message_files(FILES OptimizationProgress.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs visualization_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs std_srvs visualization_msgs)
 
 # The RViz panel (C++ / Qt): its own file, so panel work does not touch this one.
 include(cmake/panel.cmake)

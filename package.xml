@@ -17,6 +17,7 @@
   <depend>rviz</depend>
   <depend>pluginlib</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>visualization_msgs</depend>
