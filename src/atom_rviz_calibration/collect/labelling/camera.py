@@ -4,9 +4,15 @@ Corner ids follow geometry.Pattern: ``id = iy * nx + ix`` at ``(ix * size, iy * 
 pattern frame, x along ``dimension.x``. Rejection rules:
 
 - chessboard: the full ``nx x ny`` grid must be found (``findChessboardCorners``), else
-  ``detected: False``. The 180-degree ambiguity of the grid is resolved with the square colours
-  (the square diagonally outside corner 0 is black, as printed by the demo and by OpenCV's
-  ChArUco boards) and the handedness (a camera sees the printed face with x to the right of y).
+  ``detected: False``. The mirror ambiguity of the grid is resolved by handedness (a camera sees
+  the printed face with x to the right of y) and the 180-degree ambiguity by the colours of the
+  ``(nx - 1) x (ny - 1)`` inner squares, which are always whole (the outer squares may be cut by
+  the board's edge): the inner square at corner 0 is black, as printed by the demo and by OpenCV
+  (square (0, 0) black). The orientation is used only when at least
+  :data:`ORIENTATION_AGREEMENT` of the inner squares agree with it and dark and light squares
+  differ by :data:`ORIENTATION_CONTRAST` grey levels; a board with ``nx + ny`` even looks the
+  same turned by 180 degrees and is always ambiguous. An ambiguous board gives ``detected:
+  False`` with the ``reason``.
 - ChArUco: at least :data:`MIN_CHARUCO_CORNERS` interpolated corners whose sub-pixel window
   lies inside the image (corners closer to the image border than the window are dropped: their
   refinement is clipped and biased), else ``detected: False``.
@@ -19,6 +25,10 @@ import numpy as np
 from ...errors import LabellingError
 
 MIN_CHARUCO_CORNERS = 6
+#: Fraction of a chessboard's inner squares whose colour must agree with the chosen orientation.
+ORIENTATION_AGREEMENT = 0.9
+#: Grey levels (0-255) between the mean dark and mean light inner square, at least.
+ORIENTATION_CONTRAST = 10.0
 _SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
 
 
@@ -55,9 +65,9 @@ def _grey(image):
 
 
 def _refine(grey, pts, local, factor):
-    """cornerSubPix per corner with a window half-size of ``factor`` x its shortest distance to a
-    neighbouring corner (``local``, (n,) px; oblique views shrink one direction), grouped by
-    window size. Returns the refined points (n, 2) and the half-sizes (n,)."""
+    """cornerSubPix per corner with a window half-size of ``factor`` (scalar or (n,)) x its shortest
+    distance to a neighbouring corner (``local``, (n,) px; oblique views shrink one direction),
+    grouped by window size. Returns the refined points (n, 2) and the half-sizes (n,)."""
     halves = np.clip((factor * np.asarray(local)).astype(int), 2, 12)
     ref = np.asarray(pts, dtype=np.float32).copy()
     for half in np.unique(halves):
@@ -73,26 +83,92 @@ def _result(ids, pts):
                                        for i in order]}
 
 
+def _sample(grey, pts):
+    """Bilinear grey levels at ``pts`` (..., 2) pixels (clipped to the image)."""
+    h, w = grey.shape
+    x = np.clip(pts[..., 0], 0, w - 1.001)
+    y = np.clip(pts[..., 1], 0, h - 1.001)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = x - x0, y - y0
+    g = grey.astype(float)
+    return ((1 - fx) * (1 - fy) * g[y0, x0] + fx * (1 - fy) * g[y0, x0 + 1]
+            + (1 - fx) * fy * g[y0 + 1, x0] + fx * fy * g[y0 + 1, x0 + 1])
+
+
+def inner_square_levels(grey, grid):
+    """Mean grey level of the centre of every inner square of a corner grid.
+
+    Parameters
+    ----------
+    grey : ndarray, shape (h, w), uint8
+    grid : ndarray, shape (ny, nx, 2)
+        Corner pixels, row-major.
+
+    Returns
+    -------
+    ndarray, shape (ny - 1, nx - 1)
+        Square ``(iy, ix)`` lies between corners ``(ix, iy)`` and ``(ix + 1, iy + 1)``; sampled on
+        a 3 x 3 lattice over its middle (bilinear in its four corners, so lens distortion and
+        perspective do not matter).
+    """
+    a, b, c, d = grid[:-1, :-1], grid[:-1, 1:], grid[1:, 1:], grid[1:, :-1]
+    levels = []
+    for u in (0.3, 0.5, 0.7):
+        for v in (0.3, 0.5, 0.7):
+            p = (1 - u) * (1 - v) * a + u * (1 - v) * b + u * v * c + (1 - u) * v * d
+            levels.append(_sample(grey, p))
+    return np.mean(levels, axis=0)
+
+
+def chessboard_orientation(grey, grid):
+    """Whether a handedness-corrected grid must turn by 180 degrees, from its inner squares' colours.
+
+    Parameters
+    ----------
+    grey : ndarray, shape (h, w), uint8
+    grid : ndarray, shape (ny, nx, 2)
+
+    Returns
+    -------
+    (turn, agreement, contrast, reason)
+        ``turn`` (bool or None when ambiguous); ``agreement``: fraction of inner squares whose
+        colour fits the chosen orientation, in [0.5, 1]; ``contrast``: mean light minus mean dark
+        square, grey levels; ``reason``: "" or why the orientation is ambiguous.
+    """
+    ny, nx = grid.shape[:2]
+    if (nx + ny) % 2 == 0 or nx < 2 or ny < 2:
+        return None, 0.5, 0.0, (f"chessboard {nx}x{ny} looks the same turned by 180 degrees (its "
+                                "orientation is ambiguous: use nx + ny odd, e.g. 9x6)")
+    levels = inner_square_levels(grey, grid)
+    iy, ix = np.mgrid[0:ny - 1, 0:nx - 1]
+    black = (ix + iy) % 2 == 0  # with these ids: the square at corner 0 is black
+    dark = levels < np.median(levels)
+    agree = float(np.mean(dark == black))
+    turn = agree < 0.5
+    agreement = max(agree, 1.0 - agree)
+    contrast = float(abs(np.mean(levels[~black]) - np.mean(levels[black])))
+    if agreement < ORIENTATION_AGREEMENT or contrast < ORIENTATION_CONTRAST:
+        return None, agreement, contrast, (
+            f"chessboard orientation ambiguous: {agreement:.0%} of the inner squares agree, contrast "
+            f"{contrast:.0f} grey levels (needs {ORIENTATION_AGREEMENT:.0%} and {ORIENTATION_CONTRAST:.0f})")
+    return turn, agreement, contrast, ""
+
+
 def _canonical_chessboard(grey, pts, nx, ny):
-    """Reorder a full grid (n, 2) so that row-major ids match geometry.Pattern (see module docstring)."""
+    """Reorder a full grid (n, 2) so that row-major ids match geometry.Pattern (see module docstring).
+
+    Returns ``(pts (n, 2) or None, agreement, reason)``; None when the orientation is ambiguous.
+    """
     grid = pts.reshape(ny, nx, 2)
     ex, ey = grid[0, 1] - grid[0, 0], grid[1, 0] - grid[0, 0]
     if ex[0] * ey[1] - ex[1] * ey[0] < 0:  # mirrored labelling: flip the rows
         grid = grid[::-1]
-        ex, ey = grid[0, 1] - grid[0, 0], grid[1, 0] - grid[0, 0]
-
-    def darkness(corner, dx, dy):
-        p = corner - 0.5 * (dx + dy)
-        x, y = int(round(p[0])), int(round(p[1]))
-        if 0 <= x < grey.shape[1] and 0 <= y < grey.shape[0]:
-            return float(grey[y, x])
-        return 128.0
-
-    first = darkness(grid[0, 0], ex, ey)
-    last = darkness(grid[-1, -1], grid[-1, -2] - grid[-1, -1], grid[-2, -1] - grid[-1, -1])
-    if first > last + 20.0:  # the black outer square is at the other end: rotate by 180 degrees
+    turn, agreement, _, reason = chessboard_orientation(grey, grid)
+    if turn is None:
+        return None, agreement, reason
+    if turn:
         grid = grid[::-1, ::-1]
-    return grid.reshape(-1, 2)
+    return np.ascontiguousarray(grid).reshape(-1, 2), agreement, ""
 
 
 def detect_corners(image, pattern, K=None, D=None):
@@ -111,7 +187,8 @@ def detect_corners(image, pattern, K=None, D=None):
     -------
     dict
         ``detected`` (bool) and ``idxs``: ``[{"id": int, "x": float, "y": float}]`` in pixels,
-        sorted by id (empty when not detected).
+        sorted by id (empty when not detected). Chessboards add ``reason`` (why not detected, or
+        "") and ``orientation_agreement`` (see :func:`chessboard_orientation`).
     """
     grey = _grey(image)
     none = {"detected": False, "idxs": []}
@@ -120,7 +197,7 @@ def detect_corners(image, pattern, K=None, D=None):
         flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
         found, pts = cv2.findChessboardCorners(grey, (nx, ny), flags=flags)
         if not found or pts is None or len(pts) != nx * ny:
-            return none
+            return dict(none, reason=f"no full {nx}x{ny} chessboard found", orientation_agreement=0.0)
         grid = pts.reshape(ny, nx, 2).astype(float)
         local = np.full((ny, nx), np.inf)
         dx = np.linalg.norm(np.diff(grid, axis=1), axis=2)  # (ny, nx - 1)
@@ -129,9 +206,15 @@ def detect_corners(image, pattern, K=None, D=None):
         local[:, 1:] = np.minimum(local[:, 1:], dx)
         local[:-1, :] = np.minimum(local[:-1, :], dy)
         local[1:, :] = np.minimum(local[1:, :], dy)
-        pts, _ = _refine(grey, grid.reshape(-1, 2), local.ravel(), 0.4)
-        pts = _canonical_chessboard(grey, pts, nx, ny)
-        return _result(np.arange(nx * ny), pts)
+        # corners on the grid's border get a smaller window: the outer squares may be cut short by
+        # the board's edge, whose gradient would pull a larger window outwards
+        factor = np.full((ny, nx), 0.4)
+        factor[0, :] = factor[-1, :] = factor[:, 0] = factor[:, -1] = 0.2
+        pts, _ = _refine(grey, grid.reshape(-1, 2), local.ravel(), factor.ravel())
+        pts, agreement, reason = _canonical_chessboard(grey, pts, nx, ny)
+        if pts is None:
+            return dict(none, reason=reason, orientation_agreement=agreement)
+        return dict(_result(np.arange(nx * ny), pts), reason="", orientation_agreement=agreement)
     if pattern.type != "charuco":
         raise LabellingError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
     board = charuco_board(pattern)
