@@ -1,5 +1,5 @@
 """Tests for collect.Collector: labelling accuracy against the demo simulator's truth, sync checks, saving
-through the real DatasetStore (side files, restart, concurrent saves, SIGKILL mid-save), still detection.
+through the real DatasetStore (side files, restart, concurrent saves, SIGKILL mid-save).
 
 Tolerances: corners RMS <= 0.1 px and max <= 0.25 px of the exact projection (2 grey-level image
 noise); LiDAR board points precision and recall >= 0.95 (1 cm range noise, seed 5 cm off).
@@ -79,12 +79,15 @@ def nominal_lookup(joints):
     return lookup
 
 
-def fill(c, stop, stamp=100.0, dt=None, seeds=True):
-    for s, obs in observations(stop, stamp, dt=dt).items():
-        if seeds and s in c.seeds:
-            true_centre = SIM.board_centre(s, stop.joints, stop.T_world_pattern)
-            c.set_seed(s, true_centre + np.random.default_rng(1).normal(0, 0.05, 3))
-        c.update(c.label(obs))
+def fill(c, stop, stamp=100.0, dt=None, seeds=True, frames=3, period=0.1):
+    """``frames`` labelled frames per sensor of a still scene at ``stop``, the newest stamped ``stamp``."""
+    for k in range(frames):
+        t = stamp - (frames - 1 - k) * period
+        for s, obs in observations(stop, t, rng=np.random.default_rng(k), dt=dt).items():
+            if seeds and s in c.seeds and k == 0:
+                true_centre = SIM.board_centre(s, stop.joints, stop.T_world_pattern)
+                c.set_seed(s, true_centre + np.random.default_rng(1).normal(0, 0.05, 3))
+            c.update(c.label(obs))
 
 
 def precision_recall(idxs, truth_mask):
@@ -124,7 +127,8 @@ def test_save_writes_a_collection_with_side_files_and_transforms(tmp_path):
     fill(c, STOPS[0])
     ok, msg = c.save(nominal_lookup(STOPS[0].joints), {"shoulder_pan_joint": {"position": 0.1}})
     assert ok, msg
-    assert msg.startswith("saved collection 000 (hand_camera: ") and "corners" in msg and "lidar3d: " in msg
+    assert msg.startswith("saved collection 000 at t = 100.000 s (hand_camera: ") and "corners" in msg
+    assert "lidar3d: " in msg
     d = load_dataset(os.path.join(tmp_path, "dataset.json"))
     coll = d["collections"]["000"]
     assert coll["data"]["hand_camera"]["data_file"] == "hand_camera_000.png"
@@ -143,7 +147,7 @@ def test_missing_message_and_out_of_sync_are_refused_with_the_reason(tmp_path):
     c.update(c.label(obs["hand_camera"]))
     ok, msg = c.save(nominal_lookup({}), {})
     assert not ok and "no message yet on /lidar3d/points (sensor lidar3d)" in msg
-    fill(c, STOPS[0], dt={"lidar3d": -1.8})
+    fill(c, STOPS[0], dt={"lidar3d": -1.8}, frames=2)
     ok, msg = c.save(nominal_lookup({}), {})
     assert not ok
     assert "lidar3d message 1.80 s older than" in msg and "(max_duration_between_msgs = 0.5 s)" in msg
@@ -162,12 +166,6 @@ def test_missing_transform_is_refused_with_its_name(tmp_path):
     assert not ok and "no transform tripod_top -> lidar3d_base_link" in msg
 
 
-def test_check_sync_reference_is_the_newest():
-    ref, problems = col.check_sync({"a": 10.0, "b": 10.4, "c": 9.0}, 0.5, {"c": "/c"})
-    assert ref == "b" and problems == ["c message 1.40 s older than b (max_duration_between_msgs = 0.5 s)"]
-    assert col.check_sync({"a": 1.0, "b": 5.0}, None)[1] == []
-
-
 def test_delete_restart_and_zero_padded_names(tmp_path):
     c = make_collector(tmp_path)
     fill(c, STOPS[0])
@@ -184,7 +182,7 @@ def test_delete_restart_and_zero_padded_names(tmp_path):
     c2 = make_collector(tmp_path)  # restarting on the same folder keeps the collections
     assert c2.store.keys() == ["000", "002"]
     fill(c2, STOPS[1])
-    assert c2.save(nominal_lookup({}), {})[1].startswith("saved collection 003")
+    assert c2.save(nominal_lookup({}), {})[1].startswith("saved collection 003 at t = ")
 
 
 def test_concurrent_saves_never_corrupt_the_dataset(tmp_path):
@@ -229,26 +227,18 @@ while True:
     json.loads(open(tmp_path / "dataset.json").read())
 
 
-def test_still_detector_saves_once_per_still_period():
-    det = col.StillDetector(still_time=1.0, px_tol=1.0)
-    corners = lambda off: ("px", {i: np.array([10.0 * i + off, 5.0]) for i in range(5)})  # noqa: E731
-    fired = [det.update(t, {"cam": corners(0.0)}) for t in np.arange(0, 3, 0.1)]
-    assert sum(fired) == 1 and 9 <= fired.index(True) <= 11
-    # a LiDAR detection flickering on and off while the camera stands still: no second save
-    flicker = [det.update(t, {"cam": corners(0.0), **({"lidar": ("m", np.zeros(3))} if k % 2 else {})})
-               for k, t in enumerate(np.arange(3, 6, 0.1))]
-    assert not any(flicker)
-    # the scene moves (corners shift 5 px), then stands still again: one more save
-    fired = [det.update(t, {"cam": corners(5.0 + 0.01 * t)}) for t in np.arange(6, 8, 0.1)]
-    assert sum(fired) == 1
-    assert not any(det.update(t, {}) for t in np.arange(8, 11, 0.1))  # nothing detected: never a save
-
-
-def test_signature_uses_corners_and_centres(tmp_path):
+def test_saved_labels_come_from_the_matched_messages(tmp_path):
+    """Each sensor's saved detection is the one of the chosen stamp, not of a newer message."""
     c = make_collector(tmp_path)
-    fill(c, STOPS[0])
-    sig = col.signature(c.latest())
-    assert sig["hand_camera"][0] == "px" and sig["lidar3d"][0] == "m"
+    fill(c, STOPS[0], frames=3)
+    ok, msg = c.save(nominal_lookup({}), {})
+    assert ok, msg
+    d = load_dataset(os.path.join(tmp_path, "dataset.json"))
+    coll = d["collections"]["000"]
+    for s in SENSORS:
+        assert coll["data"][s]["header"]["stamp"] == {"secs": 100, "nsecs": 0}, s
+    newest = c.latest()["hand_camera"].labels["pattern_1"]["idxs"]
+    assert coll["labels"]["pattern_1"]["hand_camera"]["idxs"] == json.loads(json.dumps(newest))
 
 
 def test_bad_seed_is_refused(tmp_path):
@@ -273,7 +263,7 @@ def test_depth_images_are_stored_unlabelled(tmp_path):
     depth = np.full((4, 6), 1500, np.uint16)
     c.update(c.label(col.Observation("depth_cam", 5.0, _header(5.0, "d"), {"image": depth, "encoding": "16UC1"})))
     ok, msg = c.save(lambda *a, **k: ([0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]), {})
-    assert ok and msg == "saved collection 000 (depth_cam: not detected)", msg
+    assert ok and msg == "saved collection 000 at t = 5.000 s (depth_cam: not detected)", msg
     d = load_dataset(os.path.join(tmp_path, "dataset.json"), check_files=True)
     assert d["collections"]["000"]["data"]["depth_cam"]["encoding"] == "16UC1"
     assert d["collections"]["000"]["labels"]["pattern_1"]["depth_cam"] == {"detected": False, "idxs": [],

@@ -1,10 +1,13 @@
-"""Data collection: the collector core (latest labelled message per sensor, synchronised,
-atomic saves) and the labelling functions. Pure Python; the collect_data node adapts it to ROS."""
+"""Data collection: the collector core (a stamped buffer per sensor, readiness, guarded and
+synchronised atomic saves) and the labelling functions. Pure Python; the collect_data node adapts
+it to ROS."""
 from ..errors import CollectError
-from .collector import (DEFAULT_SEED, Collector, Labelled, Observation, StillDetector, check_sync,
-                        lidar_points, signature, summary_item)
+from .buffer import Frame, FrameBuffer, match
+from .collector import DEFAULT_SEED, Collector, Labelled, Observation, lidar_points, summary_item
 from .labelling import LabellingError, detect_corners, label_cloud, label_scan
+from .readiness import Plan, Tolerances, readiness_fields
+from .still import STILL_M, STILL_PX, STILL_WINDOW, AutoSaver, judge
 
-__all__ = ["CollectError", "DEFAULT_SEED", "Collector", "Labelled", "Observation", "StillDetector",
-           "check_sync", "lidar_points", "signature", "summary_item", "LabellingError", "detect_corners",
-           "label_cloud", "label_scan"]
+__all__ = ["CollectError", "DEFAULT_SEED", "Collector", "Labelled", "Observation", "Frame", "FrameBuffer", "match",
+           "lidar_points", "summary_item", "LabellingError", "detect_corners", "label_cloud", "label_scan", "Plan",
+           "Tolerances", "readiness_fields", "STILL_M", "STILL_PX", "STILL_WINDOW", "AutoSaver", "judge"]

@@ -1,25 +1,32 @@
-"""Data collection core: label observations, keep the latest per sensor, save synchronised collections.
+"""Data collection core: a stamped buffer per sensor, labelling, and guarded, synchronised saves.
 
 Pure Python (numpy + the labelling functions); never imports rospy. The node
-``nodes/collect_data.py`` converts messages into :class:`Observation` objects, labels them on a
-worker thread with :meth:`Collector.label`, and turns service calls into :meth:`Collector.save`.
+``nodes/collect_data.py`` puts every received message into the buffer (:meth:`Collector.add`),
+labels frames on one worker thread per sensor (:meth:`Collector.label_next`), publishes
+:meth:`Collector.plan` as the readiness state and turns service calls into :meth:`Collector.save`.
+A save applies the rules of :mod:`.readiness`, waits (wall clock, at most ``label_wait`` s) for the
+chosen messages' labels, cross-checks chessboard orientations (:mod:`.orientation`), looks up the
+transforms at the collection's stamp and stores it.
 
 Times are float seconds (message stamps); ``max_duration_between_msgs`` is in seconds.
 """
 import threading
+import time
 
 import numpy as np
 
 from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
-from ..errors import CollectError, DatasetError
+from ..errors import AtomError, CollectError, DatasetError
+from .buffer import Frame, FrameBuffer
 from .labelling.camera import detect_corners
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
+from .orientation import cross_check, turned
+from .readiness import LABELLED_MODALITIES, Tolerances, plan
+from .still import detection, judge
 
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
-#: A message this many seconds older than its sensor's previous one means time jumped back.
-TIME_JUMP = 1.0
 
 
 class Observation:
@@ -59,114 +66,16 @@ def lidar_points(fields):
     return np.column_stack([np.asarray(fields[k], dtype=float) for k in "xyz"])
 
 
-def summary_item(modality, label):
-    """``"88 corners"`` / ``"756 points"`` / ``"not detected"`` for one label."""
+def summary_item(modality, label, reason=""):
+    """``"88 corners"`` / ``"756 points"`` / ``"not detected"`` (+ `` (reason)``) for one label."""
     if not label.get("detected"):
-        return "not detected"
+        return f"not detected ({reason})" if reason else "not detected"
     n = len(label.get("idxs", []))
     return f"{n} corners" if modality == "rgb" else f"{n} points"
 
 
-def check_sync(stamps, max_duration, topics=None):
-    """Problems that stop a collection: missing messages and messages too far apart.
-
-    Parameters
-    ----------
-    stamps : dict
-        ``{sensor: stamp seconds or None}`` (None: no message yet).
-    max_duration : float
-        ``max_duration_between_msgs``, seconds; None or <= 0 disables the check.
-    topics : dict, optional
-        ``{sensor: topic}``, named in the messages.
-
-    Returns
-    -------
-    (reference sensor or None, list of str)
-        The sensor with the newest message, and one sentence per problem (empty when fine).
-    """
-    topics = topics or {}
-    problems = [f"no message yet on {topics.get(s, '?')} (sensor {s})" for s, t in stamps.items() if t is None]
-    have = {s: t for s, t in stamps.items() if t is not None}
-    if not have:
-        return None, problems
-    ref = max(have, key=lambda s: have[s])
-    if max_duration is not None and max_duration > 0:
-        for s, t in have.items():
-            dt = have[ref] - t
-            if dt > max_duration:
-                problems.append(f"{s} message {dt:.2f} s older than {ref} "
-                                f"(max_duration_between_msgs = {max_duration:g} s)")
-    return ref, problems
-
-
-class StillDetector:
-    """Says when the labelled scene has stood still for ``still_time`` seconds, once per still period.
-
-    The scene's signature is, per detected sensor, its corner pixels by id (rgb) or its board centre
-    (LiDAR). The scene *moves* when a sensor seen both now and at the start of the still period
-    moved more than ``px_tol`` pixels (a corner, compared by id) or ``m_tol`` metres (a centre), or
-    when no sensor is common to both. A detection that flickers on or off while the rest stands
-    still neither restarts the clock nor allows a second save in the same still period.
-    """
-
-    def __init__(self, still_time, px_tol=2.0, m_tol=0.03):
-        self.still_time, self.px_tol, self.m_tol = float(still_time), float(px_tol), float(m_tol)
-        self._anchor, self._since, self._armed = None, None, True
-
-    def _moved(self, a, b):
-        common = a.keys() & b.keys()
-        if not common:
-            return True
-        for k in common:
-            (ka, va), (kb, vb) = a[k], b[k]
-            if ka != kb:
-                return True
-            if ka == "m":
-                if np.linalg.norm(va - vb) > self.m_tol:
-                    return True
-                continue
-            ids = va.keys() & vb.keys()
-            if not ids:
-                return True
-            d = np.array([va[i] for i in ids]) - np.array([vb[i] for i in ids])
-            if np.max(np.linalg.norm(d, axis=1)) > self.px_tol:
-                return True
-        return False
-
-    def update(self, t, signature):
-        """Feed the scene at time ``t`` (seconds); True when a collection should be saved now.
-
-        ``signature``: ``{sensor: ("px", {corner id: (x, y)}) | ("m", ndarray (3,))}`` of the
-        detected sensors (see :func:`signature`).
-        """
-        if not signature:
-            return False
-        if self._anchor is None or t < self._since or self._moved(self._anchor, signature):  # (time jumped back)
-            self._anchor, self._since, self._armed = signature, t, True
-            return False
-        self._anchor = {**self._anchor, **{k: v for k, v in signature.items() if k not in self._anchor}}
-        if self._armed and t - self._since >= self.still_time:
-            self._armed = False
-            return True
-        return False
-
-
-def signature(latest):
-    """The :class:`StillDetector` signature of ``{sensor: Labelled}`` (first pattern's labels)."""
-    sig = {}
-    for s, item in latest.items():
-        label = next(iter(item.labels.values()), {})
-        if not label.get("detected"):
-            continue
-        if "centre" in item.extra:
-            sig[s] = ("m", np.asarray(item.extra["centre"], dtype=float).ravel()[:3])
-        elif label.get("idxs") and isinstance(label["idxs"][0], dict):
-            sig[s] = ("px", {p["id"]: np.array([p["x"], p["y"]]) for p in label["idxs"]})
-    return sig
-
-
 class Collector:
-    """Latest labelled message per sensor, LiDAR seeds, and the save logic.
+    """The frame buffers, LiDAR seeds, readiness and the save logic.
 
     Parameters
     ----------
@@ -182,15 +91,23 @@ class Collector:
         chain from the world link, plus any extra such as the pattern's).
     extra_transforms : list of (parent, child), optional
         Looked up too, but skipped (not an error) when TF does not have them (e.g. the pattern).
+    tolerances : readiness.Tolerances, optional
+        Stillness tolerances (default 1 px, 0.01 m over 0.5 s).
+    label_wait : float
+        Seconds (wall clock) a save waits for its messages' labels.
+    max_frames, max_span : int, float
+        Buffer bounds per sensor: frames, and seconds of stamps.
     """
 
-    def __init__(self, sensors, patterns, max_duration, store, chains, extra_transforms=()):
+    def __init__(self, sensors, patterns, max_duration, store, chains, extra_transforms=(), tolerances=None,
+                 label_wait=2.0, max_frames=20, max_span=2.0):
         self.sensors, self.patterns = sensors, patterns
         self.max_duration = max_duration
         self.store, self.chains, self.extra_transforms = store, chains, list(extra_transforms)
+        self.tol = tolerances or Tolerances()
+        self.label_wait = float(label_wait)
         self.lock = threading.Lock()        # serialises saves and deletes
-        self._latest_lock = threading.Lock()
-        self._latest = {}
+        self.frames = FrameBuffer(list(sensors), max_frames, max_span)
         self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
                       if c["modality"] in LIDAR_MODALITIES}
 
@@ -205,13 +122,21 @@ class Collector:
         self.seeds[sensor] = xyz
 
     def label(self, obs):
-        """Label one observation for every pattern; moves the LiDAR seed to the found centre."""
+        """Label one observation for every pattern; moves the LiDAR seed to the found centre.
+
+        ``extra`` of the result holds ``reasons`` ``{pattern: why not detected}`` (when known),
+        ``orientation`` ``{pattern: agreement}`` (chessboards) and ``centre`` (LiDAR, (3,) m).
+        """
         modality = self.sensors[obs.sensor]["modality"]
-        labels, extra, p = {}, {}, obs.payload
+        labels, extra, p = {}, {"reasons": {}, "orientation": {}}, obs.payload
         for name, pattern in self.patterns.items():
             if modality == "rgb":
                 r = detect_corners(p["image"], pattern, p.get("K"), p.get("D"))
                 labels[name] = {"detected": bool(r["detected"]), "idxs": r["idxs"]}
+                if r.get("reason"):
+                    extra["reasons"][name] = r["reason"]
+                if "orientation_agreement" in r:
+                    extra["orientation"][name] = r["orientation_agreement"]
             elif modality == "lidar3d":
                 f = p["fields"]
                 r = label_cloud(lidar_points(f), f.get("ring"), self.seeds[obs.sensor], pattern)
@@ -228,23 +153,43 @@ class Collector:
                 self.seeds[obs.sensor] = extra["centre"].copy()
         return Labelled(obs, labels, extra)
 
-    def update(self, item):
-        """Keep ``item`` as the sensor's latest labelled message.
+    def add(self, sensor, stamp, raw):
+        """Buffer one received message (unlabelled); returns its :class:`~.buffer.Frame`."""
+        return self.frames.add(Frame(sensor, stamp, raw))
 
-        When time jumps back by more than :data:`TIME_JUMP` seconds (a bag played with ``--loop``,
-        a restarted simulator), every other sensor's message is from the "future" and is dropped,
-        so the sync check compares messages of the same pass.
+    def update(self, item):
+        """Buffer an already labelled observation (tests, offline use)."""
+        return self.frames.add(Frame(item.obs.sensor, item.stamp, item=item))
+
+    def label_next(self, sensor, convert, timeout=0.5, ready=None):
+        """One step of ``sensor``'s labelling worker: wait (wall clock, ``timeout`` s) for a frame,
+        ``convert(raw) -> Observation``, label it. Returns the frame (None when there was none).
+
+        A conversion or labelling error is recorded in ``frame.error`` (and raised again when it
+        is not an AtomError / ValueError, so the caller can log the bug); ``ready(frame)``
+        throttles frames no save waits for.
         """
-        with self._latest_lock:
-            old = self._latest.get(item.obs.sensor)
-            if old is not None and item.stamp < old.stamp - TIME_JUMP:
-                self._latest.clear()
-            self._latest[item.obs.sensor] = item
+        frame = self.frames.wait_next(sensor, timeout, ready)
+        if frame is None:
+            return None
+        try:
+            frame.finish(self.label(convert(frame.raw)))
+        except (AtomError, ValueError) as exc:
+            frame.finish(error=str(exc))
+        except Exception as exc:
+            frame.finish(error=f"labelling failed: {exc!r}")
+            raise
+        finally:
+            self.frames.notify()
+        return frame
 
     def latest(self):
-        """``{sensor: Labelled}`` snapshot."""
-        with self._latest_lock:
-            return dict(self._latest)
+        """``{sensor: Labelled}`` of each sensor's newest labelled message."""
+        return self.frames.newest_labelled()
+
+    def plan(self, extra_problems=()):
+        """What a save would do now (:class:`~.readiness.Plan`)."""
+        return plan(self.frames.snapshot(), self.sensors, self.max_duration, self.tol, extra_problems)
 
     # ------------------------------------------------------------------------------ saving
     def _entry(self, item, side_files):
@@ -278,51 +223,109 @@ class Collector:
                                         "parent": parent, "child": child}
         return out, problems
 
-    def sync_problems(self):
-        """``(reference sensor, problems)`` of the latest labelled messages (see :func:`check_sync`)."""
-        latest = self.latest()
-        stamps = {s: (latest[s].stamp if s in latest else None) for s in self.sensors}
-        return check_sync(stamps, self.max_duration, {s: c.get("topic_name", "?") for s, c in self.sensors.items()})
+    def _labelled(self, chosen):
+        """Wait (wall clock) for the chosen frames' labels; the problems of those that have none."""
+        self.frames.want([f for f in chosen.values() if not f.done.is_set()])
+        deadline = time.monotonic() + self.label_wait
+        for f in chosen.values():
+            f.done.wait(max(0.0, deadline - time.monotonic()))
+        problems = []
+        for s, f in chosen.items():
+            if not f.done.is_set():
+                problems.append(f"{s}: its message at t = {f.stamp:.3f} s was not labelled within "
+                                f"{self.label_wait:g} s (labelling is behind)")
+            elif f.item is None:
+                problems.append(f"{s}: cannot label its message at t = {f.stamp:.3f} s ({f.error})")
+        return problems
 
-    def save(self, lookup, joints):
-        """Store one collection from the latest labelled messages.
+    def _still_problems(self, chosen):
+        """Stillness of every sensor whose chosen frame detects the pattern, now that it is labelled."""
+        snap, problems = self.frames.snapshot(), []
+        for s, f in chosen.items():
+            if detection(f.item) is None:
+                continue
+            items = sorted({id(g): g for g in snap[s] + [f] if g.item is not None}.values(), key=lambda g: g.stamp)
+            st = judge([g.item for g in items], f.stamp - self.tol.window, self.tol.px, self.tol.m)
+            if st.state != "still":
+                problems.append(f"{s}: {st.describe(self.tol.of(st.units))}")
+        if not any(detection(f.item) is not None for f in chosen.values()) and \
+                any(c["modality"] in LABELLED_MODALITIES for c in self.sensors.values()):
+            problems.append("no sensor detects the pattern")
+        return problems
+
+    def _cross_check(self, items, labels, transforms):
+        """Turn or refuse chessboard labels the cameras disagree on; ``(notes, problems)``."""
+        notes, problems = [], []
+        for name, pattern in self.patterns.items():
+            if pattern.type != "chessboard":
+                continue
+            cams = {s: (labels[name][s], it.obs.payload.get("K"), it.obs.payload.get("D"))
+                    for s, it in items.items() if self.sensors[s]["modality"] == "rgb" and labels[name][s]["detected"]}
+            turn, n, p = cross_check(cams, pattern, transforms, self.chains)
+            for s in turn:
+                labels[name][s] = dict(labels[name][s], idxs=turned(labels[name][s]["idxs"], pattern.n_corners))
+            notes += n
+            problems += [f"{name}: {x}" for x in p] if len(self.patterns) > 1 else p
+        return notes, problems
+
+    def save(self, lookup, joints=None, extra_problems=(), wait_new=False):
+        """Store one collection: the still, fresh, stamp-matched messages (see :mod:`.readiness`).
 
         Parameters
         ----------
         lookup : callable
             ``(parent, child, stamp seconds, optional=bool) -> (trans (3,), quat (4,))``; raises when
             unavailable (at once, for an optional transform TF has never had).
-        joints : dict
-            ``{joint: {"position": float}}`` at (about) the reference stamp.
+        joints : dict or callable, optional
+            ``{joint: {"position": float}}``, or ``stamp -> that dict`` (called with the collection's stamp).
+        extra_problems : list of str
+            Refuse with these too (e.g. no CameraInfo yet).
+        wait_new : bool
+            First wait (at most ``label_wait`` s, wall clock) for one more message of every sensor,
+            so that the scene is judged as it is after the call (a live stream; a stopped bag just
+            runs into the bound).
 
         Returns
         -------
         (bool, str)
-            Success and a message a person can act on.
+            Success and a message a person can act on; a saved collection's message names its
+            stamp (the newest of its messages).
         """
         with self.lock:
-            latest = self.latest()
-            stamps = {s: (latest[s].stamp if s in latest else None) for s in self.sensors}
-            topics = {s: c.get("topic_name", "?") for s, c in self.sensors.items()}
-            ref, problems = check_sync(stamps, self.max_duration, topics)
+            if wait_new:
+                self.frames.wait_new(self.label_wait)
+            p = self.plan(extra_problems)
+            if p.problems:
+                return False, "not saved: " + "; ".join(p.problems)
+            chosen = p.chosen
+            problems = self._labelled(chosen)
+            problems = problems or self._still_problems(chosen)
             if problems:
                 return False, "not saved: " + "; ".join(problems)
-            transforms, problems = self._transforms(lookup, latest[ref].stamp)
+            stamp = max(f.stamp for f in chosen.values())
+            transforms, problems = self._transforms(lookup, stamp)
             if problems:
                 return False, "not saved: " + "; ".join(problems)
+            items = {s: chosen[s].item for s in self.sensors}
             data, labels, side_files = {}, {name: {} for name in self.patterns}, {}
-            for s in self.sensors:
-                item = latest[s]
+            for s, item in items.items():
                 data[s] = self._entry(item, side_files)
                 for name, label in item.labels.items():
                     labels[name][s] = label
+            notes, problems = self._cross_check(items, labels, transforms)
+            if problems:
+                return False, "not saved: " + "; ".join(problems)
+            j = joints(stamp) if callable(joints) else (joints or {})
             try:
-                key = self.store.add_collection(data, labels, transforms, joints, side_files)
+                key = self.store.add_collection(data, labels, transforms, j, side_files)
             except (DatasetError, OSError) as exc:
                 return False, f"not saved: {exc}"
             first = next(iter(self.patterns))
-            parts = [f"{s}: {summary_item(self.sensors[s]['modality'], labels[first][s])}" for s in self.sensors]
-            return True, f"saved collection {key} ({', '.join(parts)})"
+            why = {s: items[s].extra.get("reasons", {}).get(first, "") for s in self.sensors}
+            parts = [f"{s}: {summary_item(self.sensors[s]['modality'], labels[first][s], why[s])}" for s in self.sensors]
+            spread = f", messages {p.spread * 1e3:.0f} ms apart" if p.spread else ""
+            return True, (f"saved collection {key} at t = {stamp:.3f} s{spread} ({', '.join(parts)})"
+                          + "".join(f"; {n}" for n in notes))
 
     def delete(self, name):
         """Delete collection ``name`` ("001"); (success, message)."""

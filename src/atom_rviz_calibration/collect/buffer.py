@@ -1,0 +1,209 @@
+"""A short stamped buffer of every sensor's messages, and the choice of one message per sensor.
+
+Every received message becomes a :class:`Frame` (its stamp and the raw message); a labelling
+worker per sensor labels the newest one (older unlabelled frames are skipped when it falls
+behind, unless a save asked for them). Each sensor keeps at most ``max_frames`` frames spanning
+at most ``max_span`` seconds of stamps. :func:`match` picks the set of frames, one per sensor,
+with the smallest stamp spread. Waits are on the wall clock. Pure Python; never imports rospy.
+"""
+import bisect
+import collections
+import math
+import threading
+import time
+
+#: A message this many seconds older than its sensor's newest means time jumped back (a bag played
+#: with ``--loop``, a restarted simulator): every sensor's frames are dropped.
+TIME_JUMP = 1.0
+
+
+class Frame:
+    """One message of one sensor.
+
+    Attributes
+    ----------
+    sensor : str
+    stamp : float
+        Header stamp, s.
+    raw : object
+        The message as received, until labelled (then None).
+    item : Labelled or None
+        The labelled observation, once labelled.
+    error : str or None
+        Why labelling failed.
+    done : threading.Event
+        Set when labelled or failed.
+    wanted : bool
+        A save waits for this frame: label it even if newer ones exist.
+    seq : int
+        Arrival number among its sensor's frames (set by :meth:`FrameBuffer.add`).
+    """
+
+    __slots__ = ("sensor", "stamp", "raw", "item", "error", "done", "wanted", "seq")
+
+    def __init__(self, sensor, stamp, raw=None, item=None):
+        self.sensor, self.stamp, self.raw, self.item, self.error = sensor, float(stamp), raw, item, None
+        self.done, self.wanted, self.seq = threading.Event(), False, 0
+        if item is not None:
+            self.done.set()
+
+    def __lt__(self, other):
+        return self.stamp < other.stamp
+
+    def finish(self, item=None, error=None):
+        """Record the labelling outcome (and free the raw message)."""
+        self.item, self.error, self.raw = item, error, None
+        self.done.set()
+
+
+class FrameBuffer:
+    """The newest frames of every sensor, in stamp order, bounded per sensor.
+
+    Parameters
+    ----------
+    sensors : list of str
+    max_frames : int
+        Frames kept per sensor (older ones are dropped).
+    max_span : float
+        Largest stamp span (s) kept per sensor.
+    """
+
+    def __init__(self, sensors, max_frames=20, max_span=2.0):
+        self.max_frames, self.max_span = max(int(max_frames), 2), float(max_span)
+        self.cond = threading.Condition()
+        self._frames = {s: collections.deque() for s in sensors}
+        self._received = collections.Counter()  # frames ever added, per sensor
+
+    def add(self, frame):
+        """Insert ``frame`` (in stamp order); drops what no longer fits. Returns the frame."""
+        with self.cond:
+            q = self._frames[frame.sensor]
+            if q and frame.stamp < q[-1].stamp - TIME_JUMP:
+                for other in self._frames.values():
+                    other.clear()
+            if not q or frame.stamp >= q[-1].stamp:
+                q.append(frame)
+            else:
+                items = list(q)
+                bisect.insort(items, frame)
+                q.clear()
+                q.extend(items)
+            while len(q) > self.max_frames or q[-1].stamp - q[0].stamp > self.max_span:
+                q.popleft()
+            self._received[frame.sensor] += 1
+            frame.seq = self._received[frame.sensor]
+            self.cond.notify_all()
+        return frame
+
+    def wait_new(self, timeout):
+        """Wait (wall clock, at most ``timeout`` s) until every sensor that has frames has one more,
+        labelled: a save pressed now is judged on what the sensors see after the press. Returns
+        the sensors that had nothing new and labelled in time (a stopped bag runs into the bound)."""
+        deadline = time.monotonic() + timeout
+        with self.cond:
+            start = {s: self._received[s] for s, q in self._frames.items() if q}
+            while True:
+                late = []
+                for s, n in start.items():
+                    new = [f for f in self._frames[s] if f.seq > n]
+                    if not any(f.done.is_set() for f in new):
+                        late.append(s)
+                        if new and not new[-1].wanted:
+                            new[-1].wanted = True  # ahead of any throttling
+                            self.cond.notify_all()
+                left = deadline - time.monotonic()
+                if not late or left <= 0:
+                    return late
+                self.cond.wait(min(left, 0.05))
+
+    def snapshot(self):
+        """``{sensor: [Frame, ...]}``, oldest first (copies of the lists)."""
+        with self.cond:
+            return {s: list(q) for s, q in self._frames.items()}
+
+    def newest_labelled(self):
+        """``{sensor: Labelled}`` of each sensor's newest labelled frame (sensors without one left out)."""
+        out = {}
+        for s, frames in self.snapshot().items():
+            done = [f for f in frames if f.item is not None]
+            if done:
+                out[s] = done[-1].item
+        return out
+
+    def _next(self, sensor):
+        q = self._frames[sensor]
+        for f in reversed(q):
+            if f.wanted and not f.done.is_set():
+                return f
+        if q and not q[-1].done.is_set():
+            return q[-1]
+        return None
+
+    def wait_next(self, sensor, timeout, ready=None):
+        """The frame ``sensor``'s worker should label next (a wanted one first, else the newest if
+        unlabelled), waiting up to ``timeout`` s (wall clock); None when there is none.
+
+        ``ready(frame) -> bool`` can hold back a frame that is not wanted (throttling).
+        """
+        deadline = time.monotonic() + timeout
+        with self.cond:
+            while True:
+                f = self._next(sensor)
+                if f is not None and (f.wanted or ready is None or ready(f)):
+                    return f
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return None
+                self.cond.wait(min(left, 0.05) if f is not None else left)
+
+    def want(self, frames):
+        """Ask the workers to label ``frames`` before anything newer."""
+        with self.cond:
+            for f in frames:
+                f.wanted = True
+            self.cond.notify_all()
+
+    def notify(self):
+        with self.cond:
+            self.cond.notify_all()
+
+
+def match(candidates, max_duration):
+    """One frame per sensor with the smallest stamp spread; ties (within 1 ms) go to the newest set.
+
+    Parameters
+    ----------
+    candidates : dict
+        ``{sensor: [Frame, ...]}``, each list non-empty.
+    max_duration : float or None
+        Largest spread allowed (s); None or <= 0: any.
+
+    Returns
+    -------
+    (chosen, spread)
+        ``chosen``: ``{sensor: Frame}`` or None when even the closest set is further apart than
+        ``max_duration``; ``spread``: that closest set's spread, s.
+    """
+    events = sorted((f.stamp, s, f) for s, frames in candidates.items() for f in frames)
+    need, count, lo = len(candidates), collections.Counter(), 0
+    best, best_key = None, None
+    for hi, (t_hi, s_hi, _) in enumerate(events):
+        count[s_hi] += 1
+        while count[events[lo][1]] > 1:  # shrink from the left while every sensor stays covered
+            count[events[lo][1]] -= 1
+            lo += 1
+        if len(count) == need and all(count.values()):
+            spread = t_hi - events[lo][0]
+            key = (round(spread, 3), -t_hi)
+            if best_key is None or key <= best_key:
+                chosen = {}
+                for _, s, f in events[lo:hi + 1]:
+                    chosen[s] = f  # the newest frame of each sensor inside the window
+                best, best_key = (chosen, spread), key
+    if best is None:
+        return None, math.inf
+    chosen, spread = best
+    spread = max(f.stamp for f in chosen.values()) - min(f.stamp for f in chosen.values())
+    if max_duration is not None and max_duration > 0 and spread > max_duration + 1e-9:
+        return None, spread
+    return chosen, spread
