@@ -16,7 +16,7 @@ add_service_files(FILES
   SaveCollection.srv
   DeleteCollection.srv
   GetDataset.srv)
-add_message_files(FILES OptimizationProgress.msg)
+add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs std_srvs visualization_msgs)

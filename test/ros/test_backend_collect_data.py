@@ -4,7 +4,8 @@
 Ground truth: the simulator's stops are ``scenario(20, seed=0)``; the test waits until
 /joint_states equals one stop's joints (the arm stands still), so the board pose is known.
 Tolerances: saved corners RMS <= 0.1 px and max <= 0.25 px of the exact projection; a seed 5 cm off
-the true board centre must give a detected lidar3d board of >= 200 points.
+the true board centre must give a detected lidar3d board of >= 200 points. Saves while the arm
+moves are refused ("moving"); the readiness follows the stops.
 """
 import json
 import os
@@ -18,17 +19,19 @@ import numpy as np
 import rospy
 import rostest
 from sensor_msgs.msg import Image, JointState, PointCloud2
+from std_srvs.srv import SetBool
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
+from atom_rviz_calibration.msg import CollectReadiness
 from atom_rviz_calibration.srv import DeleteCollection, GetDataset, SaveCollection
 
 SIM = DemoSim(0)
 STOPS = scenario(20, 0, SIM.pattern)
 
 
-def current_stop(timeout=30.0, settle=0.6):
+def current_stop(timeout=30.0, settle=1.0):
     """Index of the stop the arm stands at (waits for one); None on timeout."""
     deadline = time.time() + timeout
     while time.time() < deadline:
@@ -93,8 +96,8 @@ class TestCollectData(unittest.TestCase):
     def test_1_save_labels_match_truth(self):
         k, r = self.save_at_stop()
         self.assertTrue(r.success, r.message)
-        self.assertRegex(r.message, r"^saved collection \d{3} \(hand_camera: (\d+ corners|not detected), "
-                                    r"world_camera: .*lidar3d: .*lidar2d: .*\)$")
+        self.assertRegex(r.message, r"^saved collection \d{3} at t = \d+\.\d{3} s(, messages \d+ ms apart)? "
+                                    r"\(hand_camera: (\d+ corners|not detected), world_camera: .*lidar3d: .*lidar2d: .*\)$")
         d = self.dataset()
         key = sorted(d["collections"])[-1]
         c = d["collections"][key]
@@ -136,7 +139,7 @@ class TestCollectData(unittest.TestCase):
 
     def test_2_delete_001(self):
         while len(self.dataset()["collections"]) < 2:
-            r = self.save()
+            k, r = self.save_at_stop()
             self.assertTrue(r.success, r.message)
         self.assertIn("001", self.dataset()["collections"])
         r = self.delete("001")
@@ -147,6 +150,7 @@ class TestCollectData(unittest.TestCase):
         self.assertIn("does not exist", r.message)
 
     def test_3_concurrent_saves_never_corrupt(self):
+        current_stop()
         before = set(self.dataset()["collections"])
         results = []
 
@@ -186,6 +190,58 @@ class TestCollectData(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         key = r.message.split()[2]
         self.assertTrue(self.dataset()["collections"][key]["labels"]["pattern_1"]["lidar3d"]["detected"], r.message)
+
+    def wait_moving(self, timeout=20.0):
+        """Returns once /joint_states differs from every stop (the arm moves)."""
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            js = rospy.wait_for_message("/joint_states", JointState, timeout=5)
+            pos = dict(zip(js.name, js.position))
+            if not any(all(abs(pos.get(n, 1e9) - v) < 1e-6 for n, v in st.joints.items()) for st in STOPS):
+                return
+            time.sleep(0.05)
+        self.fail("the arm never moved")
+
+    def test_6_saves_while_moving_are_refused_and_readiness_says_why(self):
+        self.wait_moving()
+        time.sleep(0.3)  # a frame or two of the move labelled
+        r = self.save()
+        self.assertFalse(r.success, r.message)
+        self.assertIn("moving (corners moved", r.message)
+        msg = rospy.wait_for_message("/collect_data/readiness", CollectReadiness, timeout=5)
+        self.assertEqual(list(msg.sensors), ["hand_camera", "world_camera", "lidar3d", "lidar2d"])
+        self.assertEqual([len(msg.detected), len(msg.still), len(msg.fresh), len(msg.reasons)], [4] * 4)
+        if not msg.ready:  # (it may have stopped meanwhile)
+            self.assertTrue(msg.message.startswith("not ready: "), msg.message)
+        current_stop()
+        deadline = time.time() + 5
+        while time.time() < deadline:
+            msg = rospy.wait_for_message("/collect_data/readiness", CollectReadiness, timeout=5)
+            if msg.ready:
+                break
+        self.assertTrue(msg.ready, msg.message)
+        self.assertTrue(msg.message.startswith("ready to save"), msg.message)
+        self.assertTrue(all(msg.fresh), msg.reasons)
+        self.assertTrue(all(st for st, d in zip(msg.still, msg.detected) if d), msg.reasons)
+
+    def test_7_auto_save_switch(self):
+        switch = rospy.ServiceProxy("/collect_data/set_auto_save", SetBool)
+        r = switch(True)
+        self.assertTrue(r.success)
+        self.assertTrue(r.message.startswith("auto-save on"), r.message)
+        before = len(self.dataset()["collections"])
+        deadline = time.time() + 25  # a full stop/move cycle is 5 s here
+        while time.time() < deadline and len(self.dataset()["collections"]) == before:
+            time.sleep(0.5)
+        self.assertTrue(rospy.wait_for_message("/collect_data/readiness", CollectReadiness, timeout=5).auto_save)
+        r = switch(False)
+        self.assertEqual(r.message, "auto-save off")
+        self.assertGreater(len(self.dataset()["collections"]), before, "auto-save on saved nothing in 25 s")
+        time.sleep(0.5)
+        after = len(self.dataset()["collections"])
+        time.sleep(8.0)  # more than a stop/move cycle: nothing more once off
+        self.assertEqual(len(self.dataset()["collections"]), after)
+        self.assertFalse(rospy.wait_for_message("/collect_data/readiness", CollectReadiness, timeout=5).auto_save)
 
 
 if __name__ == "__main__":

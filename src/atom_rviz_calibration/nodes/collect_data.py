@@ -1,15 +1,20 @@
-"""collect_data node: label every sensor's stream and save synchronised collections.
+"""collect_data node: buffer and label every sensor's stream, save guarded, synchronised collections.
 
-Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan), labels the
-latest message of each on a worker thread, publishes ``/collect_data/<sensor>/labelled``
-(images with the corners drawn; PointCloud2 of the board points, field ``label`` 1 = board,
-2 = limit point), serves ``/collect_data/{save_collection,delete_collection,get_dataset}`` and the
-interactive marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame).
+Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan) and keeps a
+short stamped buffer of each (collect.buffer); one worker thread per sensor labels the newest
+message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner
+and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
+and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
+``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
+marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
+the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
-``~auto_save`` (bool), ``~still_time`` (s, default 2.0), ``~tf_timeout`` (s, default 0.5),
-``~sync_wait`` (s, default 1.0: how long a save waits for lagging labelling workers),
-``robot_description`` (when the config's description file cannot be read).
+``~auto_save`` (bool), ``~still_time`` (s, 2.0: still period before an auto save),
+``~still_window`` (s, 0.5), ``~still_px`` (px, 1.0), ``~still_m`` (m, 0.01), ``~tf_timeout``
+(s, 0.5), ``~sync_wait`` (s, 2.0: how long a save waits for its messages' labels),
+``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``robot_description`` (when the config's
+description file cannot be read).
 """
 import collections
 import os
@@ -23,12 +28,16 @@ import rospy
 import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
+from std_msgs.msg import Header
+from std_srvs.srv import SetBool, SetBoolResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
+from atom_rviz_calibration.msg import CollectReadiness
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
                                        GetDatasetResponse, SaveCollection, SaveCollectionResponse)
 
 from .. import collect as col
+from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
@@ -68,59 +77,45 @@ def observation(sensor, modality, msg, camera_info=None):
                                                    "range_max": float(msg.range_max)})
 
 
-def draw_corners(image, label):
-    """A bgr8 copy of ``image`` with the detected corners drawn (green) or a red 'not detected'."""
-    img = image if image.ndim == 3 else cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
-    img = np.ascontiguousarray(img[..., :3]).copy()
-    if label.get("detected"):
-        for p in label["idxs"]:
-            cv2.circle(img, (int(round(p["x"])), int(round(p["y"]))), 4, (0, 255, 0), 1, cv2.LINE_AA)
-    else:
-        cv2.putText(img, "pattern not detected", (10, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.8, (0, 0, 255), 2)
-    return img
-
-
 class SensorWorker(threading.Thread):
-    """Labels the newest message of one sensor; older unlabelled ones are dropped."""
+    """Labels one sensor's buffered messages: the newest, or those a save waits for first."""
 
     def __init__(self, node, sensor):
         super().__init__(daemon=True, name=f"label_{sensor}")
         self.node, self.sensor = node, sensor
-        self.cond = threading.Condition()
-        self.pending = None
-        self.last_time = None
         cfg = node.cfg["sensors"][sensor]
         self.modality = cfg["modality"]
         self.period = 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
+        self.last_time = -1e18
 
-    def push(self, msg):
-        now = rospy.get_time()
-        if self.period and self.last_time is not None and 0 <= now - self.last_time < self.period:
-            return
-        self.last_time = now
-        with self.cond:
-            self.pending = msg
-            self.cond.notify()
+    def _ready(self, frame):  # ~throttle: a message no save waits for is labelled at most this often
+        return not self.period or time.monotonic() - self.last_time >= self.period
+
+    def _convert(self, msg):
+        return observation(self.sensor, self.modality, msg, self.node.camera_info.get(self.sensor))
 
     def run(self):
+        collector = self.node.collector
         while not rospy.is_shutdown():
-            with self.cond:
-                while self.pending is None and not rospy.is_shutdown():
-                    self.cond.wait(0.5)
-                msg, self.pending = self.pending, None
-            if msg is None:
-                continue
             try:
-                obs = observation(self.sensor, self.modality, msg, self.node.camera_info.get(self.sensor))
-                item = self.node.collector.label(obs)
-            except (AtomError, ValueError, cv2.error) as exc:
+                frame = collector.label_next(self.sensor, self._convert, 0.5, self._ready)
+            except cv2.error as exc:
                 rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {exc}")
                 continue
             except Exception:  # a labelling bug must not kill this sensor's worker for good
                 rospy.logerr_throttle(5.0, f"collect_data: labelling {self.sensor} failed:\n{traceback.format_exc()}")
                 continue
-            self.node.collector.update(item)
-            self.node.publish_labelled(item, msg)
+            if frame is None:
+                continue
+            self.last_time = time.monotonic()
+            if frame.item is None:
+                rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {frame.error}")
+                continue
+            try:
+                self.node.publish_labelled(frame.item)
+            except Exception:  # noqa: BLE001 (drawing must not stop labelling)
+                rospy.logerr_throttle(5.0, f"collect_data: publishing {self.sensor}'s labelled data failed:\n"
+                                      f"{traceback.format_exc()}")
 
 
 class CollectDataNode:
@@ -144,9 +139,13 @@ class CollectDataNode:
         store = DatasetStore(self.output, self.cfg, self.sensors_section,
                              {n: p.to_json() for n, p in self.patterns.items()})
         max_d = self.cfg.get("max_duration_between_msgs")
-        self.collector = col.Collector(sensors, self.patterns, max_d, store, chains, extra)
-        self.tf_timeout = float(rospy.get_param("~tf_timeout", 0.5))
-        self.sync_wait = float(rospy.get_param("~sync_wait", 1.0))
+        param = lambda name, default: float(rospy.get_param("~" + name, default))  # noqa: E731
+        tol = col.Tolerances(param("still_px", col.STILL_PX), param("still_m", col.STILL_M),
+                             param("still_window", col.STILL_WINDOW))
+        self.collector = col.Collector(sensors, self.patterns, max_d, store, chains, extra, tol,
+                                       label_wait=param("sync_wait", 2.0), max_frames=int(param("buffer_frames", 20)),
+                                       max_span=param("buffer_time", 2.0))
+        self.tf_timeout = param("tf_timeout", 0.5)
         self.buffer = tf2_ros.Buffer(rospy.Duration(30.0))
         self.listener = tf2_ros.TransformListener(self.buffer)
         self.joint_history = collections.deque(maxlen=400)
@@ -157,25 +156,30 @@ class CollectDataNode:
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
             self.workers[s] = SensorWorker(self, s)
             self.workers[s].start()
-            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self.workers[s].push, queue_size=1,
+            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self._on_message, s, queue_size=2,
                                               buff_size=2 ** 24))
             if c["modality"] in IMAGE_MODALITIES:
                 info = self.info_topics[s] = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
                 self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
         self.subs.append(rospy.Subscriber("/joint_states", JointState, self._on_joints, queue_size=50))
         self._make_seed_markers()
+        self.auto_save = bool(rospy.get_param("~auto_save", False))
+        self.auto = col.AutoSaver(param("still_time", 2.0))
+        self._auto_busy = threading.Lock()
+        self.readiness_pub = rospy.Publisher("~readiness", CollectReadiness, queue_size=1, latch=True)
         self.services = [rospy.Service("~save_collection", SaveCollection, self.on_save),
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
-                         rospy.Service("~get_dataset", GetDataset, self.on_get)]
-        self.auto_save = bool(rospy.get_param("~auto_save", False))
-        self.still = col.StillDetector(float(rospy.get_param("~still_time", 2.0)))
-        if self.auto_save:
-            self.auto_timer = rospy.Timer(rospy.Duration(0.2), self._auto_tick)
+                         rospy.Service("~get_dataset", GetDataset, self.on_get),
+                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save)]
+        threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
-                      "= %s s; auto_save %s", len(sensors), ", ".join(sensors), self.output,
-                      len(store), max_d, self.auto_save)
+                      "= %s s; still: %g px / %g m per frame over %g s; auto_save %s", len(sensors), ", ".join(sensors),
+                      self.output, len(store), max_d, tol.px, tol.m, tol.window, self.auto_save)
 
     # ------------------------------------------------------------------------------ inputs
+    def _on_message(self, msg, sensor):
+        self.collector.add(sensor, rc.stamp_to_sec(msg.header.stamp), msg)
+
     def _on_info(self, msg, sensor):
         self.camera_info[sensor] = msg
 
@@ -192,13 +196,17 @@ class CollectDataNode:
         return {n: {"position": float(p)} for n, p in pos.items()}
 
     def lookup(self, parent, child, stamp, optional=False):
-        """``(trans, quat)`` of ``parent -> child`` at ``stamp`` (s); an optional transform that TF
-        has never had fails at once instead of after ``~tf_timeout``."""
+        """``(trans, quat)`` of ``parent -> child`` at ``stamp`` (s), waiting at most ``~tf_timeout`` s of
+        wall clock (a stopped bag's clock never advances); an optional transform that TF has never
+        had fails at once."""
         if optional and not self.buffer.can_transform(parent, child, rospy.Time(0)):
             raise LookupError(f"TF has no {parent} -> {child}")
-        tfm = self.buffer.lookup_transform(parent, child, rospy.Time.from_sec(stamp),
-                                           rospy.Duration(self.tf_timeout))
-        return rc.transform_to_trans_quat(tfm)
+        t = rospy.Time.from_sec(stamp)
+        deadline = time.monotonic() + self.tf_timeout
+        while not self.buffer.can_transform(parent, child, t) and time.monotonic() < deadline \
+                and not rospy.is_shutdown():
+            time.sleep(0.02)
+        return rc.transform_to_trans_quat(self.buffer.lookup_transform(parent, child, t))
 
     # ------------------------------------------------------------------------------ seeds
     def _make_seed_markers(self):
@@ -245,14 +253,19 @@ class CollectDataNode:
         self.seed_server.applyChanges()
 
     # ------------------------------------------------------------------------------ output
-    def publish_labelled(self, item, msg):
+    def publish_labelled(self, item):
+        """``/collect_data/<sensor>/labelled`` of one labelled message (only while subscribed)."""
         s = item.obs.sensor
-        label = next(iter(item.labels.values()))
+        name, label = next(iter(item.labels.items()))
         modality = self.cfg["sensors"][s]["modality"]
+        h = item.obs.header or {}
+        header = Header(frame_id=h.get("frame_id", ""))
+        header.stamp = rospy.Time.from_sec(item.stamp)
         if modality in IMAGE_MODALITIES:
             if self.pubs[s].get_num_connections() and modality == "rgb":
-                self.pubs[s].publish(rc.numpy_to_image(draw_corners(item.obs.payload["image"], label),
-                                                       "bgr8", msg.header))
+                img = draw_detection(item.obs.payload["image"], label, self.patterns[name],
+                                     item.extra.get("reasons", {}).get(name, ""))
+                self.pubs[s].publish(rc.numpy_to_image(img, "bgr8", header))
             return
         self._follow_seed(s)
         if not self.pubs[s].get_num_connections():
@@ -267,7 +280,7 @@ class CollectDataNode:
             ang = p["angle_min"] + p["angle_increment"] * idxs
             r = p["ranges"][idxs]
             pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(idxs))])
-        self.pubs[s].publish(rc.numpy_to_cloud(pts, msg.header, {"label": kind}))
+        self.pubs[s].publish(rc.numpy_to_cloud(pts, header, {"label": kind}))
 
     def _refresh_store(self):
         """Re-open the store once camera intrinsics become known, so dataset.json describes them."""
@@ -281,24 +294,14 @@ class CollectDataNode:
                                                  {n: p.to_json() for n, p in self.patterns.items()})
 
     # ------------------------------------------------------------------------------ services
+    def _missing_info(self):
+        return [f"no CameraInfo yet on {self.info_topics[s]} (sensor {s}; the calibration needs its intrinsics)"
+                for s in self.info_topics if s not in self.camera_info]
+
     def save(self):
-        missing = [f"no CameraInfo yet on {self.info_topics[s]} (sensor {s}; the calibration needs its intrinsics)"
-                   for s in self.info_topics if s not in self.camera_info]
-        if missing:
-            _, problems = self.collector.sync_problems()
-            return False, "not saved: " + "; ".join([p for p in problems if p.startswith("no message")] + missing)
         with self.collector.lock:
             self._refresh_store()
-        # a labelling worker may lag a frame behind under load: give it ~sync_wait s to catch up
-        deadline = time.monotonic() + self.sync_wait
-        while time.monotonic() < deadline and not rospy.is_shutdown():
-            _, problems = self.collector.sync_problems()
-            if not problems or any(p.startswith("no message yet") for p in problems):
-                break
-            time.sleep(0.05)
-        latest = self.collector.latest()
-        ref = max((i.stamp for i in latest.values()), default=0.0)
-        ok, message = self.collector.save(self.lookup, self.joints_at(ref))
+        ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         return ok, message
 
@@ -318,14 +321,42 @@ class CollectDataNode:
         with self.collector.lock:
             return GetDatasetResponse(success=True, dataset_json=self.collector.store.to_json())
 
-    def _auto_tick(self, event):
-        latest = self.collector.latest()
-        if len(latest) < len(self.cfg["sensors"]):
+    def on_set_auto_save(self, req):
+        self.auto_save = bool(req.data)
+        message = (f"auto-save on: a collection each time the scene stands still for {self.auto.still_time:g} s"
+                   if self.auto_save else "auto-save off")
+        rospy.loginfo("collect_data: %s", message)
+        return SetBoolResponse(success=True, message=message)
+
+    def _readiness_loop(self):
+        """~5 Hz on the wall clock: publish the readiness; with auto-save on, save once per still period."""
+        while not rospy.is_shutdown():
+            tic = time.monotonic()
+            try:
+                self._readiness_tick()
+            except Exception:  # noqa: BLE001 (the readiness must keep coming)
+                rospy.logerr_throttle(10.0, f"collect_data: readiness failed:\n{traceback.format_exc()}")
+            time.sleep(max(0.05, 0.2 - (time.monotonic() - tic)))
+
+    def _readiness_tick(self):
+        plan = self.collector.plan(self._missing_info())
+        msg = CollectReadiness(**col.readiness_fields(plan, self.cfg["sensors"], self.auto_save))
+        msg.header.stamp = rospy.Time.now()
+        self.readiness_pub.publish(msg)
+        newest = [f[-1].stamp for f in self.collector.frames.snapshot().values() if f]
+        if not self.auto_save or not newest or not self.auto.update(max(newest), plan.moving, plan.ready):
             return
-        t = max(i.stamp for i in latest.values())
-        if self.still.update(t, col.signature(latest)):
+        if self._auto_busy.acquire(blocking=False):  # one auto save at a time, off this loop
+            threading.Thread(target=self._auto_save, daemon=True).start()
+
+    def _auto_save(self):
+        try:
             ok, message = self.save()
-            rospy.loginfo("collect_data: auto save after %.1f s still: %s", self.still.still_time, message)
+            rospy.loginfo("collect_data: auto save after %.1f s still: %s", self.auto.still_time, message)
+        except AtomError as exc:
+            rospy.logwarn("collect_data: auto save: not saved: %s", exc)
+        finally:
+            self._auto_busy.release()
 
 
 def main(argv=None):
