@@ -1,6 +1,6 @@
 <!-- The demo robot's back end, ready for the panel: nominal description, robot_state_publisher,
      the simulator, set_initial_estimate and collect_data. robot_state_publisher gets the
-     description with the atomic joints floating (set_initial_estimate broadcasts them). -->
+     description with the atomic joints floating: only set_initial_estimate publishes them. -->
 <launch>
   <arg name="config" default="$(find atom_rviz_calibration)/demo/calibration/config.yml"/>
   <arg name="output" default="/tmp/atom_demo_dataset"/>       <!-- dataset folder -->
@@ -16,9 +16,12 @@
 
   <param name="robot_description" textfile="$(find atom_rviz_calibration)/demo/urdf/demo_robot.urdf"/>
 
+  <!-- robot_state_publisher looks robot_description up from its namespace, where the nominal one
+       is: the remap points it at its private, floating copy -->
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
     <param name="robot_description"
            command="rosrun atom_rviz_calibration set_initial_estimate --floating-description $(arg config)"/>
+    <remap from="robot_description" to="robot_state_publisher/robot_description"/>
   </node>
 
   <node pkg="atom_rviz_calibration" type="simulator" name="simulator" output="screen">

@@ -26,9 +26,11 @@
 
   <node if="$(arg run_robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher"
         name="robot_state_publisher">
-    <!-- private: searchParam finds it before the global nominal one -->
+    <!-- it looks robot_description up from its namespace, where the nominal one is: the remap
+         points it at this private, floating copy -->
     <param name="robot_description"
            command="rosrun atom_rviz_calibration set_initial_estimate --floating-description $(arg config)"/>
+    <remap from="robot_description" to="robot_state_publisher/robot_description"/>
   </node>
 
   <node pkg="atom_rviz_calibration" type="set_initial_estimate" name="set_initial_estimate" output="screen">
