@@ -1,4 +1,5 @@
-# The "ATOM Calibration" RViz panel plugin (one shell + one class per tab, .ui files in ui/).
+# The "ATOM Calibration" RViz panel plugin: the shell, the code the tabs share (common/) and one
+# folder per tab (tabs/<tab>/); .ui files in ui/.
 find_package(Qt5 REQUIRED COMPONENTS Widgets Concurrent Charts)
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTOUIC ON)
@@ -7,36 +8,9 @@ add_definitions(-DQT_NO_KEYWORDS)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
 
-set(ATOM_PANEL_HEADERS
-  include/atom_rviz_calibration/backend_link.h
-  include/atom_rviz_calibration/calibrate_command.h
-  include/atom_rviz_calibration/calibration_panel.h
-  include/atom_rviz_calibration/calibration_tab.h
-  include/atom_rviz_calibration/collect_data_tab.h
-  include/atom_rviz_calibration/config_tool_client.h
-  include/atom_rviz_calibration/configuration_tab.h
-  include/atom_rviz_calibration/initial_estimate_tab.h
-  include/atom_rviz_calibration/panel_types.h
-  include/atom_rviz_calibration/pose_math.h
-  include/atom_rviz_calibration/progress_charts.h)
-set(ATOM_PANEL_SOURCES
-  src/panel/backend_link.cpp
-  src/panel/calibrate_command.cpp
-  src/panel/calibration_panel.cpp
-  src/panel/calibration_tab.cpp
-  src/panel/collect_data_tab.cpp
-  src/panel/config_tool_client.cpp
-  src/panel/configuration_tab.cpp
-  src/panel/dataset_summary.cpp
-  src/panel/initial_estimate_tab.cpp
-  src/panel/pose_math.cpp
-  src/panel/progress_charts.cpp)
-set(ATOM_PANEL_UIS
-  ui/calibration_panel.ui
-  ui/calibration_tab.ui
-  ui/collect_data_tab.ui
-  ui/configuration_tab.ui
-  ui/initial_estimate_tab.ui)
+file(GLOB_RECURSE ATOM_PANEL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/atom_rviz_calibration/*.h)
+file(GLOB_RECURSE ATOM_PANEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/panel/*.cpp)
+file(GLOB ATOM_PANEL_UIS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ui/*.ui)
 
 add_library(atom_rviz_calibration_panel ${ATOM_PANEL_SOURCES} ${ATOM_PANEL_HEADERS} ${ATOM_PANEL_UIS})
 target_compile_options(atom_rviz_calibration_panel PRIVATE -Wall -Wextra)

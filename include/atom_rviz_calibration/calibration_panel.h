@@ -45,14 +45,6 @@ public:
   int currentTab() const;
 
 private:
-  /**
-   * Screenshot tour for the docs and the screenshot test (only when the environment variable
-   * ATOM_PANEL_SCREENSHOT_DIR is set): once the config has loaded, shows each tab in turn and
-   * saves panel_<n>_<tab>.png (the panel) and rviz_<n>_<tab>.png (the screen) into that folder.
-   */
-  void startScreenshotTour(const QString& dir);
-  void takeScreenshot(const QString& dir, int tab);
-
   std::unique_ptr<Ui::CalibrationPanel> ui_;
   ConfigurationTab* configuration_;
   InitialEstimateTab* initial_estimate_;

@@ -1,18 +1,13 @@
 #include "atom_rviz_calibration/calibration_panel.h"
 
-#include <QDir>
-#include <QElapsedTimer>
-#include <QGuiApplication>
-#include <QScreen>
-#include <QTimer>
-
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
 
-#include "atom_rviz_calibration/calibration_tab.h"
-#include "atom_rviz_calibration/collect_data_tab.h"
-#include "atom_rviz_calibration/configuration_tab.h"
-#include "atom_rviz_calibration/initial_estimate_tab.h"
+#include "atom_rviz_calibration/common/dataset_summary.h"
+#include "atom_rviz_calibration/tabs/calibration/calibration_tab.h"
+#include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
+#include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
 #include "ui_calibration_panel.h"
 
 namespace atom_rviz_calibration
@@ -53,47 +48,6 @@ void CalibrationPanel::onInitialize()
   collect_data_->initializeRos();
   calibration_->initializeRos();
   ROS_INFO("ATOM Calibration panel loaded");
-  const QString tour_dir = QString::fromLocal8Bit(qgetenv("ATOM_PANEL_SCREENSHOT_DIR"));
-  if (!tour_dir.isEmpty())
-    startScreenshotTour(tour_dir);
-}
-
-void CalibrationPanel::startScreenshotTour(const QString& dir)
-{
-  QDir().mkpath(dir);
-  auto* clock = new QElapsedTimer;
-  clock->start();
-  auto* wait = new QTimer(this);
-  // Wait for the config (loaded asynchronously) and give the back ends a moment, at most 20 s.
-  connect(wait, &QTimer::timeout, this, [this, wait, clock, dir]() {
-    if (configuration_->configPath().isEmpty() && clock->elapsed() < 20000)
-      return;
-    if (clock->elapsed() < 5000)
-      return;
-    wait->stop();
-    wait->deleteLater();
-    delete clock;
-    for (int tab = 0; tab < ui_->tabs->count(); ++tab)
-      QTimer::singleShot(1500 * tab, this, [this, dir, tab]() {
-        setCurrentTab(tab);
-        QTimer::singleShot(1200, this, [this, dir, tab]() { takeScreenshot(dir, tab); });
-      });
-  });
-  wait->start(250);
-}
-
-void CalibrationPanel::takeScreenshot(const QString& dir, int tab)
-{
-  const QString name = ui_->tabs->tabText(tab).toLower().replace(' ', '_');
-  const QString panel_file = QDir(dir).filePath(QStringLiteral("panel_%1_%2.png").arg(tab).arg(name));
-  const QString screen_file = QDir(dir).filePath(QStringLiteral("rviz_%1_%2.png").arg(tab).arg(name));
-  const bool panel_ok = grab().save(panel_file);
-  QScreen* screen = QGuiApplication::primaryScreen();
-  const bool screen_ok = screen && screen->grabWindow(0).save(screen_file);
-  ROS_INFO("ATOM Calibration panel: screenshot %s (%s), %s (%s)", panel_file.toStdString().c_str(),
-           panel_ok ? "ok" : "FAILED", screen_file.toStdString().c_str(), screen_ok ? "ok" : "FAILED");
-  if (tab == ui_->tabs->count() - 1)
-    ROS_INFO("ATOM Calibration panel: screenshot tour done");
 }
 
 void CalibrationPanel::setCurrentTab(int index)

@@ -1,10 +1,12 @@
-#include "atom_rviz_calibration/config_tool_client.h"
+#include "atom_rviz_calibration/common/tool_client.h"
 
 #include <QDir>
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QProcessEnvironment>
 #include <QTimer>
+
+#include "atom_rviz_calibration/common/qt_compat.h"
 
 namespace atom_rviz_calibration
 {
@@ -25,7 +27,7 @@ QString tail(const QByteArray& bytes, int max_chars = 400)
 QString findPackageExecutable(const QString& package, const QString& name)
 {
   const QString prefixes = QProcessEnvironment::systemEnvironment().value("CMAKE_PREFIX_PATH");
-  for (const QString& prefix : prefixes.split(QLatin1Char(':'), Qt::SkipEmptyParts))
+  for (const QString& prefix : prefixes.split(QLatin1Char(':'), kSkipEmptyParts))
   {
     const QFileInfo candidate(QDir(prefix).filePath(QStringLiteral("lib/%1/%2").arg(package, name)));
     if (candidate.isFile() && candidate.isExecutable())
@@ -34,19 +36,25 @@ QString findPackageExecutable(const QString& package, const QString& name)
   return {};
 }
 
-ConfigToolClient::ConfigToolClient(QObject* parent) : QObject(parent)
+QString resolveTool(const QString& tool, const char* env_override, QStringList* prefix_args)
 {
-  const QByteArray override_path = qgetenv("ATOM_CONFIG_TOOL");
-  const QString found = findPackageExecutable("atom_rviz_calibration", "config_tool");
+  prefix_args->clear();
+  const QByteArray override_path = qgetenv(env_override);
   if (!override_path.isEmpty())
-    setCommand(QString::fromLocal8Bit(override_path), {});
-  else if (!found.isEmpty())
-    setCommand(found, {});
-  else
-    setCommand(QStringLiteral("rosrun"), { QStringLiteral("atom_rviz_calibration"), QStringLiteral("config_tool") });
+    return QString::fromLocal8Bit(override_path);
+  const QString found = findPackageExecutable(QStringLiteral("atom_rviz_calibration"), tool);
+  if (!found.isEmpty())
+    return found;
+  *prefix_args = QStringList{ QStringLiteral("atom_rviz_calibration"), tool };
+  return QStringLiteral("rosrun");
 }
 
-ConfigToolClient::~ConfigToolClient()
+JsonToolClient::JsonToolClient(const QString& tool, const char* env_override, QObject* parent) : QObject(parent)
+{
+  program_ = resolveTool(tool, env_override, &prefix_args_);
+}
+
+JsonToolClient::~JsonToolClient()
 {
   if (process_)
   {
@@ -56,18 +64,18 @@ ConfigToolClient::~ConfigToolClient()
   }
 }
 
-void ConfigToolClient::setCommand(const QString& program, const QStringList& prefix_args)
+void JsonToolClient::setCommand(const QString& program, const QStringList& prefix_args)
 {
   program_ = program;
   prefix_args_ = prefix_args;
 }
 
-QString ConfigToolClient::commandDescription() const
+QString JsonToolClient::commandDescription() const
 {
   return (QStringList{ program_ } + prefix_args_).join(QLatin1Char(' '));
 }
 
-bool ConfigToolClient::start(const QStringList& args, const QByteArray& stdin_data, Done done, int timeout_ms)
+bool JsonToolClient::start(const QStringList& args, const QByteArray& stdin_data, Done done, int timeout_ms)
 {
   if (process_)
     return false;
@@ -116,7 +124,7 @@ bool ConfigToolClient::start(const QStringList& args, const QByteArray& stdin_da
   return true;
 }
 
-void ConfigToolClient::finish(const QJsonObject& reply)
+void JsonToolClient::finish(const QJsonObject& reply)
 {
   QProcess* p = process_;
   process_ = nullptr;

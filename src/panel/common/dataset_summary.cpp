@@ -1,4 +1,4 @@
-#include "atom_rviz_calibration/panel_types.h"
+#include "atom_rviz_calibration/common/dataset_summary.h"
 
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -8,6 +8,14 @@
 
 namespace atom_rviz_calibration
 {
+QStringList DatasetSummary::collectionNames() const
+{
+  QStringList names;
+  for (const CollectionSummary& c : collections)
+    names << c.name;
+  return names;
+}
+
 DatasetSummary summariseDataset(const QByteArray& dataset_json)
 {
   DatasetSummary out;

@@ -1,4 +1,4 @@
-#include "atom_rviz_calibration/backend_link.h"
+#include "atom_rviz_calibration/common/backend_link.h"
 
 #include <QFutureWatcher>
 #include <QThreadPool>

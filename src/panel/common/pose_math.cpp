@@ -1,4 +1,4 @@
-#include "atom_rviz_calibration/pose_math.h"
+#include "atom_rviz_calibration/common/pose_math.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,7 @@
 #pragma once
 
+#include <QJsonArray>
 #include <QJsonObject>
-#include <QJsonValue>
-#include <QMap>
 #include <QMultiMap>
 #include <QWidget>
 
@@ -12,10 +11,7 @@
 #include <rviz/config.h>
 #endif
 
-#include "atom_rviz_calibration/panel_types.h"
-
-class QLineEdit;
-class QComboBox;
+#include "atom_rviz_calibration/common/panel_types.h"
 
 namespace Ui
 {
@@ -24,6 +20,7 @@ class ConfigurationTab;
 
 namespace atom_rviz_calibration
 {
+class ConfigForm;
 class ConfigToolClient;
 
 /**
@@ -31,8 +28,9 @@ class ConfigToolClient;
  * Sensors sub-tabs).
  *
  * The config rules live in the Python core; this tab talks to it through `config_tool`
- * (ConfigToolClient). Problems the core reports are marked on their fields (red border +
- * tooltip) and listed; Update File sends only the edited keys and the core writes nothing while
+ * (ConfigToolClient): `schema` at start (the lists of modalities, pattern types and
+ * dictionaries), then `find`, `load` and `save`. Problems the core reports are marked on their
+ * fields and listed; Update File sends only the edited keys and the core writes nothing while
  * any value is invalid.
  */
 class ConfigurationTab : public QWidget
@@ -42,7 +40,7 @@ public:
   explicit ConfigurationTab(QWidget* parent = nullptr);
   ~ConfigurationTab() override;
 
-  /** @brief The config_tool runner (tests point it at a fake). */
+  /** @brief The config_tool runner (tests point it at a fake; the schema request follows it). */
   ConfigToolClient* configTool() { return tool_; }
 
   void save(rviz::Config config) const;
@@ -52,10 +50,12 @@ public:
   void loadPath(const QString& path);
 
   /** @brief Current problems, key -> message (for tests and the problems list). */
-  const QMultiMap<QString, QString>& problems() const { return problems_; }
+  const QMultiMap<QString, QString>& problems() const;
   /** @brief Edits not yet written, flat key -> value. */
-  const QJsonObject& pendingChanges() const { return changes_; }
+  const QJsonObject& pendingChanges() const;
   const QString& configPath() const { return path_; }
+  /** @brief True once `config_tool schema` answered (successfully or not). */
+  bool schemaDone() const { return schema_done_; }
 
 Q_SIGNALS:
   /** @brief A config.yml was loaded: sensors (names, modality, frames), patterns and path. */
@@ -68,50 +68,27 @@ private Q_SLOTS:
   void onBrowseClicked();
   void onUpdateClicked();
   void onProblemActivated();
-  void onEntityChanged();
 
 private:
-  enum class Kind
-  {
-    Text,
-    Number,
-    Integer,
-    Bool
-  };
-  /** One editable field: where its value lives in the flat config ("" scope = top level). */
-  struct Field
-  {
-    QWidget* widget;
-    QString scope;   // "", "sensors" or "calibration_patterns"
-    QString subkey;  // e.g. "link", "dimension.x"
-    Kind kind;
-  };
-
+  void fetchSchema();
+  void onSchemaDone(const QJsonObject& reply);
   void loadFile(const QString& path);
   void onLoadDone(const QJsonObject& reply);
   void onFindDone(const QJsonObject& reply);
   void onSaveDone(const QJsonObject& reply);
-
-  QString fieldKey(const Field& f) const;
-  QString currentEntity(const QString& scope) const;
-  void populateFields();
-  void recordEdit(const Field& f, const QString& text);
   void setProblems(const QJsonArray& problems);
-  void refreshMarks();
+  ConfigSummary summary() const;
   void setBusy(bool busy, const QString& status);
   void setStatus(const QString& text, bool error = false);
-  static QString fieldText(const QJsonValue& v);
 
   std::unique_ptr<Ui::ConfigurationTab> ui_;
   ConfigToolClient* tool_;
-  QVector<Field> fields_;
+  ConfigToolClient* schema_tool_;
+  ConfigForm* form_;
   QString path_;
   QString package_;
-  QMap<QString, QJsonValue> values_;  // flat view of the normalised config (with edits applied)
-  QJsonObject changes_;               // edits since the last load
-  QMultiMap<QString, QString> problems_;
   QString after_load_note_;  // e.g. "Saved …" shown when the reload after a save finishes
-  bool populating_ = false;
+  bool schema_done_ = false;
 };
 
 }  // namespace atom_rviz_calibration

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QByteArray>
 #include <QMetaType>
 #include <QString>
 #include <QStringList>
@@ -7,28 +8,6 @@
 
 namespace atom_rviz_calibration
 {
-/** @brief One sensor of the loaded config, as the tabs need it. */
-struct SensorInfo
-{
-  QString name;
-  QString modality;     ///< rgb | lidar3d | lidar2d | depth (may be empty when unknown)
-  QString link;         ///< frame of the sensor's data (header.frame_id)
-  QString parent_link;  ///< parent of the atomic transform (frame of the initial-estimate marker)
-  QString child_link;   ///< child of the atomic transform
-
-  bool isLidar() const { return modality == "lidar3d" || modality == "lidar2d"; }
-};
-
-/** @brief What the Configuration tab tells the other tabs when a config.yml has been loaded. */
-struct ConfigSummary
-{
-  QString path;             ///< absolute path of config.yml
-  QString package_name;     ///< ROS package it was found in (may be empty)
-  QString anchored_sensor;  ///< empty when none
-  QVector<SensorInfo> sensors;
-  QStringList patterns;
-};
-
 /** @brief One sensor's label in one collection (for the Collect Data tree). */
 struct SensorLabelSummary
 {
@@ -53,6 +32,9 @@ struct DatasetSummary
   QString dataset_path;  ///< dataset.json path when the dataset names it (may be empty)
   QStringList patterns;
   QVector<CollectionSummary> collections;  ///< sorted by name
+
+  /** @brief The collection names, in order. */
+  QStringList collectionNames() const;
 };
 
 /**
@@ -65,5 +47,4 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json);
 
 }  // namespace atom_rviz_calibration
 
-Q_DECLARE_METATYPE(atom_rviz_calibration::ConfigSummary)
 Q_DECLARE_METATYPE(atom_rviz_calibration::DatasetSummary)

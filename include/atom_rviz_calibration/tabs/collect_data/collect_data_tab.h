@@ -1,25 +1,19 @@
 #pragma once
 
-#include <QElapsedTimer>
 #include <QMap>
 #include <QWidget>
 
 #include <array>
 #include <memory>
+#include <string>
 
 #ifndef Q_MOC_RUN
-#include <ros/ros.h>
 #include <rviz/config.h>
-#include <visualization_msgs/InteractiveMarkerInit.h>
-#include <visualization_msgs/InteractiveMarkerUpdate.h>
 #endif
 
-#include "atom_rviz_calibration/backend_link.h"
-#include "atom_rviz_calibration/panel_types.h"
-
-class QDoubleSpinBox;
-class QSlider;
-class QTreeWidgetItem;
+#include "atom_rviz_calibration/common/backend_link.h"
+#include "atom_rviz_calibration/common/dataset_summary.h"
+#include "atom_rviz_calibration/common/panel_types.h"
 
 namespace Ui
 {
@@ -28,12 +22,15 @@ class CollectDataTab;
 
 namespace atom_rviz_calibration
 {
+class MarkerMirror;
+class SliderSpinBox;
+
 /**
  * @brief Collect Data tab: the collections tree, LiDAR seed positioning, Save / Delete Collection.
  *
  * The tree is rebuilt from /collect_data/get_dataset (fetched and parsed on a worker) after every
- * save or delete and on Refresh. LiDAR seed markers of the `data_labeler` interactive-marker
- * server are nudged with POSE_UPDATE feedback and followed through its update topic.
+ * save or delete and on Refresh. The LiDAR seed markers of the `data_labeler` marker server are
+ * moved and followed through a MarkerMirror.
  */
 class CollectDataTab : public QWidget
 {
@@ -42,19 +39,17 @@ public:
   explicit CollectDataTab(QWidget* parent = nullptr);
   ~CollectDataTab() override;
 
-  /** @brief Create publisher, subscribers and start polling for the back end (call once ROS is up). */
+  /** @brief Start the marker mirror and polling for the back end (call once ROS is up). */
   void initializeRos();
 
   void save(rviz::Config config) const;
   void load(const rviz::Config& config);
 
   BackendLink* backend() { return backend_; }
+  MarkerMirror* markers() { return markers_; }
   /** @brief The collection selected in the tree ("" when none). */
   QString selectedCollection() const { return selected_; }
   const DatasetSummary& dataset() const { return dataset_; }
-
-  /** Marker client id used in the feedback this tab publishes. */
-  static constexpr const char* kClientId = "/rviz/atom_calibration_panel";
 
 public Q_SLOTS:
   void setConfig(const atom_rviz_calibration::ConfigSummary& summary);
@@ -73,14 +68,6 @@ private Q_SLOTS:
   void onAvailabilityChanged(bool available);
 
 private:
-  struct Seed
-  {
-    bool known = false;
-    double position[3] = { 0, 0, 0 };
-    double orientation[4] = { 0, 0, 0, 1 };  // x y z w, kept as the server has it
-    QString frame;
-  };
-
   static CallResult computeSave(ServiceClients& clients);
   static CallResult computeDelete(ServiceClients& clients, const std::string& collection);
   static CallResult computeRefresh(ServiceClients& clients);
@@ -88,30 +75,22 @@ private:
   void onSaveDone(const CallResult& r);
   void onDeleteDone(const QString& collection, const CallResult& r);
   void onRefreshDone(const CallResult& r);
-  void showDataset();
-  void onSeedSpinChanged(int axis, double value);
-  void onMarkerUpdate(const visualization_msgs::InteractiveMarkerUpdateConstPtr& msg);
-  void onMarkerInit(const visualization_msgs::InteractiveMarkerInitConstPtr& msg);
-  void applyMarkerPose(const std::string& name, const std::string& frame, const geometry_msgs::Pose& pose);
+  void showSelectedCollection();
+  QString seedSensor() const;
+  void onSeedEdited();
+  void onMarkerPose(const QString& name, bool first);
   void showSeed();
   void updateEnabled();
   void setStatus(const QString& text, bool error = false);
 
   std::unique_ptr<Ui::CollectDataTab> ui_;
-  std::array<QSlider*, 3> sliders_{};
-  std::array<QDoubleSpinBox*, 3> spins_{};
+  std::array<SliderSpinBox*, 3> axes_{};
   BackendLink* backend_;
-  GuiCallbackQueue* queue_ = nullptr;
-  ros::NodeHandle nh_;
-  ros::Publisher feedback_pub_;
-  ros::Subscriber update_sub_, init_sub_;
-  QVector<SensorInfo> sensors_;
-  QMap<QString, Seed> seeds_;
+  MarkerMirror* markers_;
+  QMap<QString, QString> seed_frames_;  // LiDAR -> its data frame (the seed's frame until the server names one)
   DatasetSummary dataset_;
   QString selected_;
   QString pending_seed_sensor_;
-  QElapsedTimer since_publish_;
-  bool ros_ready_ = false;
   bool busy_ = false;
 };
 

@@ -1,52 +1,51 @@
-#include "atom_rviz_calibration/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
 
-#include <QDoubleSpinBox>
 #include <QHeaderView>
 #include <QMessageBox>
-#include <QSet>
 #include <QSignalBlocker>
-#include <QSlider>
 #include <QTreeWidgetItem>
-
-#include <cmath>
 
 #include <atom_rviz_calibration/DeleteCollection.h>
 #include <atom_rviz_calibration/GetDataset.h>
 #include <atom_rviz_calibration/SaveCollection.h>
-#include <visualization_msgs/InteractiveMarkerFeedback.h>
 
+#include "atom_rviz_calibration/common/marker_mirror.h"
+#include "atom_rviz_calibration/common/slider_spin_box.h"
+#include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
 #include "ui_collect_data_tab.h"
 
 namespace atom_rviz_calibration
 {
 namespace
 {
-constexpr double kSliderScale = 100;  // slider units (cm) per metre
-constexpr qint64 kEchoWindowMs = 300;
 const char* kNode = "collect_data";
-const QColor kBad(0xc6, 0x28, 0x28);
-const QColor kGood(0x2e, 0x7d, 0x32);
 }  // namespace
 
 CollectDataTab::CollectDataTab(QWidget* parent)
   : QWidget(parent)
   , ui_(std::make_unique<Ui::CollectDataTab>())
   , backend_(new BackendLink(kNode, "roslaunch atom_rviz_calibration collect_data.launch", this))
+  , markers_(new MarkerMirror("/data_labeler", this))
 {
   ui_->setupUi(this);
-  sliders_ = { ui_->seedXSlider, ui_->seedYSlider, ui_->seedZSlider };
-  spins_ = { ui_->seedXSpin, ui_->seedYSpin, ui_->seedZSpin };
+  axes_ = { ui_->seedXAxis, ui_->seedYAxis, ui_->seedZAxis };
+  const char* names[3] = { "seedX", "seedY", "seedZ" };
   for (int a = 0; a < 3; ++a)
   {
-    QSlider* slider = sliders_[a];
-    QDoubleSpinBox* spin = spins_[a];
-    connect(slider, &QSlider::valueChanged, this, [spin](int v) { spin->setValue(v / kSliderScale); });
-    connect(spin, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this, slider, a](double v) {
-      const QSignalBlocker block(slider);
-      slider->setValue(static_cast<int>(std::lround(v * kSliderScale)));
-      onSeedSpinChanged(a, v);
-    });
+    axes_[a]->configure(-10.0, 10.0, 2, 0.01, " m", 100.0);  // slider steps of 1 cm
+    axes_[a]->setChildNames(names[a]);
+    connect(axes_[a], &SliderSpinBox::valueEdited, this, &CollectDataTab::onSeedEdited);
   }
+  markers_->setHold([this](const QString& name) {
+    if (name != seedSensor())
+      return false;
+    for (const SliderSpinBox* axis : axes_)
+      if (axis->isDragging())
+        return true;
+    return false;
+  });
+  connect(markers_, &MarkerMirror::poseChanged, this, &CollectDataTab::onMarkerPose);
+
   auto* header = ui_->collectionsTree->header();
   header->setStretchLastSection(false);
   header->setSectionResizeMode(0, QHeaderView::Stretch);
@@ -64,7 +63,6 @@ CollectDataTab::CollectDataTab(QWidget* parent)
     busy_ = busy;
     updateEnabled();
   });
-  since_publish_.invalidate();
   setStatus(QStringLiteral("Checking for %1…").arg(kNode));
   updateEnabled();
 }
@@ -73,14 +71,7 @@ CollectDataTab::~CollectDataTab() = default;
 
 void CollectDataTab::initializeRos()
 {
-  if (ros_ready_)
-    return;
-  ros_ready_ = true;
-  queue_ = new GuiCallbackQueue(this);
-  nh_.setCallbackQueue(queue_->queue());
-  feedback_pub_ = nh_.advertise<visualization_msgs::InteractiveMarkerFeedback>("/data_labeler/feedback", 100);
-  update_sub_ = nh_.subscribe("/data_labeler/update", 100, &CollectDataTab::onMarkerUpdate, this);
-  init_sub_ = nh_.subscribe("/data_labeler/update_full", 10, &CollectDataTab::onMarkerInit, this);
+  markers_->initializeRos();
   backend_->startPolling([]() { return serviceIsAdvertised("/collect_data/get_dataset"); });
 }
 
@@ -96,25 +87,24 @@ void CollectDataTab::load(const rviz::Config& config)
 
 void CollectDataTab::setConfig(const ConfigSummary& summary)
 {
-  sensors_ = summary.sensors;
   const QString keep =
       ui_->seedSensorCombo->currentText().isEmpty() ? pending_seed_sensor_ : ui_->seedSensorCombo->currentText();
   {
     const QSignalBlocker block(ui_->seedSensorCombo);
     ui_->seedSensorCombo->clear();
-    for (const SensorInfo& s : sensors_)
+    for (const SensorInfo& s : summary.sensors)
       if (s.isLidar())
       {
         ui_->seedSensorCombo->addItem(QStringLiteral("%1 (%2)").arg(s.name, s.modality), s.name);
-        Seed& seed = seeds_[s.name];
-        if (seed.frame.isEmpty())
-          seed.frame = s.link;
+        seed_frames_.insert(s.name, s.link);
       }
     const int i = ui_->seedSensorCombo->findData(keep);
     ui_->seedSensorCombo->setCurrentIndex(i >= 0 ? i : 0);
   }
   onSeedSensorChanged();
 }
+
+// ---------------------------------------------------------------- Save / Delete / Refresh
 
 void CollectDataTab::onSaveClicked()
 {
@@ -220,74 +210,30 @@ void CollectDataTab::onRefreshDone(const CallResult& r)
     return;
   }
   dataset_ = r.payload.value<DatasetSummary>();
-  showDataset();
-  QStringList names;
-  for (const CollectionSummary& c : dataset_.collections)
-    names << c.name;
-  Q_EMIT datasetChanged(names, dataset_.dataset_path);
-}
-
-void CollectDataTab::showDataset()
-{
-  QTreeWidget* tree = ui_->collectionsTree;
-  QSet<QString> expanded;
-  for (int i = 0; i < tree->topLevelItemCount(); ++i)
-    if (tree->topLevelItem(i)->isExpanded())
-      expanded.insert(tree->topLevelItem(i)->data(0, Qt::UserRole).toString());
-  const QString keep = selected_;
-  const bool first_fill = tree->topLevelItemCount() == 0;
-  const int had = tree->topLevelItemCount();
-  const bool many_patterns = dataset_.patterns.size() > 1;
-
-  const QSignalBlocker block(tree);
-  tree->setUpdatesEnabled(false);
-  tree->clear();
-  QTreeWidgetItem* to_select = nullptr;
-  for (const CollectionSummary& c : dataset_.collections)
-  {
-    int detected = 0;
-    for (const SensorLabelSummary& l : c.labels)
-      detected += l.detected ? 1 : 0;
-    auto* top = new QTreeWidgetItem(tree);
-    top->setText(0, QStringLiteral("collection %1").arg(c.name));
-    top->setText(1, QStringLiteral("%1/%2").arg(detected).arg(c.labels.size()));
-    top->setData(0, Qt::UserRole, c.name);
-    top->setToolTip(1, "sensors that detected the pattern / sensors");
-    for (const SensorLabelSummary& l : c.labels)
-    {
-      auto* child = new QTreeWidgetItem(top);
-      child->setText(0, many_patterns ? QStringLiteral("%1 · %2").arg(l.sensor, l.pattern) : l.sensor);
-      child->setText(1, l.detected ? QStringLiteral("✓ yes") : QStringLiteral("✗ no"));
-      child->setForeground(1, l.detected ? kGood : kBad);
-      child->setText(2, QString::number(l.num_points));
-      child->setTextAlignment(2, Qt::AlignRight | Qt::AlignVCenter);
-      child->setData(0, Qt::UserRole, c.name);
-    }
-    top->setExpanded(expanded.contains(c.name));
-    if (c.name == keep)
-      to_select = top;
-  }
-  // Open the newest collection when the tree first fills or grew (a save): what was just labelled.
-  if ((first_fill || tree->topLevelItemCount() > had) && tree->topLevelItemCount() > 0)
-    tree->topLevelItem(tree->topLevelItemCount() - 1)->setExpanded(true);
-  tree->setUpdatesEnabled(true);
-  selected_.clear();
-  if (to_select)
-  {
-    to_select->setSelected(true);
-    selected_ = keep;
-  }
+  selected_ = fillCollectionsTree(ui_->collectionsTree, dataset_, selected_);
   ui_->countLabel->setText(QStringLiteral("Collections: %1").arg(dataset_.collections.size()));
-  ui_->selectedCollectionLabel->setText(
-      QStringLiteral("Selected collection: %1").arg(selected_.isEmpty() ? QStringLiteral("(none)") : selected_));
+  showSelectedCollection();
+  Q_EMIT datasetChanged(dataset_.collectionNames(), dataset_.dataset_path);
 }
 
 void CollectDataTab::onTreeSelectionChanged()
 {
   const auto items = ui_->collectionsTree->selectedItems();
   selected_ = items.isEmpty() ? QString() : items.first()->data(0, Qt::UserRole).toString();
+  showSelectedCollection();
+}
+
+void CollectDataTab::showSelectedCollection()
+{
   ui_->selectedCollectionLabel->setText(
       QStringLiteral("Selected collection: %1").arg(selected_.isEmpty() ? QStringLiteral("(none)") : selected_));
+}
+
+// ---------------------------------------------------------------- LiDAR seed
+
+QString CollectDataTab::seedSensor() const
+{
+  return ui_->seedSensorCombo->currentData().toString();
 }
 
 void CollectDataTab::onSeedSensorChanged()
@@ -299,89 +245,34 @@ void CollectDataTab::onSeedSensorChanged()
 
 void CollectDataTab::showSeed()
 {
-  const QString sensor = ui_->seedSensorCombo->currentData().toString();
-  const Seed seed = seeds_.value(sensor);
+  const MarkerPose p = markers_->pose(seedSensor());
   for (int a = 0; a < 3; ++a)
-  {
-    const QSignalBlocker b1(spins_[a]);
-    const QSignalBlocker b2(sliders_[a]);
-    spins_[a]->setValue(seed.position[a]);
-    sliders_[a]->setValue(static_cast<int>(std::lround(seed.position[a] * kSliderScale)));
-  }
+    axes_[a]->setValue(p.position[a]);
 }
 
-void CollectDataTab::onSeedSpinChanged(int axis, double value)
+void CollectDataTab::onSeedEdited()
 {
-  const QString sensor = ui_->seedSensorCombo->currentData().toString();
-  if (!ros_ready_ || !seeds_.contains(sensor) || !seeds_[sensor].known)
+  const QString sensor = seedSensor();
+  if (!seed_frames_.contains(sensor) || !markers_->known(sensor))
     return;
-  Seed& seed = seeds_[sensor];
-  seed.position[axis] = value;
-  visualization_msgs::InteractiveMarkerFeedback fb;
-  fb.header.frame_id = seed.frame.toStdString();
-  fb.header.stamp = ros::Time::now();
-  fb.client_id = kClientId;
-  fb.marker_name = sensor.toStdString();
-  fb.event_type = visualization_msgs::InteractiveMarkerFeedback::POSE_UPDATE;
-  fb.pose.position.x = seed.position[0];
-  fb.pose.position.y = seed.position[1];
-  fb.pose.position.z = seed.position[2];
-  fb.pose.orientation.x = seed.orientation[0];
-  fb.pose.orientation.y = seed.orientation[1];
-  fb.pose.orientation.z = seed.orientation[2];
-  fb.pose.orientation.w = seed.orientation[3];
-  feedback_pub_.publish(fb);
-  since_publish_.start();
+  MarkerPose p = markers_->pose(sensor);  // the orientation stays as the server has it
+  if (p.frame.isEmpty())
+    p.frame = seed_frames_.value(sensor);
+  for (int a = 0; a < 3; ++a)
+    p.position[a] = axes_[a]->value();
+  markers_->publishPose(sensor, p);
 }
 
-void CollectDataTab::onMarkerUpdate(const visualization_msgs::InteractiveMarkerUpdateConstPtr& msg)
+void CollectDataTab::onMarkerPose(const QString& name, bool first)
 {
-  for (const auto& m : msg->markers)
-    applyMarkerPose(m.name, m.header.frame_id, m.pose);
-  for (const auto& p : msg->poses)
-    applyMarkerPose(p.name, p.header.frame_id, p.pose);
-}
-
-void CollectDataTab::onMarkerInit(const visualization_msgs::InteractiveMarkerInitConstPtr& msg)
-{
-  for (const auto& m : msg->markers)
-    applyMarkerPose(m.name, m.header.frame_id, m.pose);
-}
-
-void CollectDataTab::applyMarkerPose(const std::string& name_std, const std::string& frame,
-                                     const geometry_msgs::Pose& pose)
-{
-  const QString name = QString::fromStdString(name_std);
-  if (!seeds_.contains(name))
+  if (name != seedSensor())
     return;
-  const bool current = name == ui_->seedSensorCombo->currentData().toString();
-  if (current)
-  {
-    bool dragging = false;
-    for (auto* s : sliders_)
-      dragging = dragging || s->isSliderDown();
-    if (dragging || (since_publish_.isValid() && since_publish_.elapsed() < kEchoWindowMs))
-      return;  // an echo of an older pose: applying it would make the widgets jump back
-  }
-  Seed& seed = seeds_[name];
-  const bool first = !seed.known;
-  seed.known = true;
-  if (!frame.empty())
-    seed.frame = QString::fromStdString(frame);
-  seed.position[0] = pose.position.x;
-  seed.position[1] = pose.position.y;
-  seed.position[2] = pose.position.z;
-  seed.orientation[0] = pose.orientation.x;
-  seed.orientation[1] = pose.orientation.y;
-  seed.orientation[2] = pose.orientation.z;
-  seed.orientation[3] = pose.orientation.w;
-  if (current)
-  {
-    showSeed();
-    if (first)
-      updateEnabled();
-  }
+  showSeed();
+  if (first)
+    updateEnabled();
 }
+
+// ---------------------------------------------------------------- state
 
 void CollectDataTab::onAvailabilityChanged(bool available)
 {
@@ -401,13 +292,10 @@ void CollectDataTab::updateEnabled()
   ui_->saveButton->setEnabled(up && !busy_);
   ui_->deleteButton->setEnabled(up && !busy_);
   ui_->refreshButton->setEnabled(up && !busy_);
-  const QString sensor = ui_->seedSensorCombo->currentData().toString();
-  const bool seed_ok = up && seeds_.value(sensor).known;
-  for (int a = 0; a < 3; ++a)
-  {
-    sliders_[a]->setEnabled(seed_ok);
-    spins_[a]->setEnabled(seed_ok);
-  }
+  const QString sensor = seedSensor();
+  const bool seed_ok = up && seed_frames_.contains(sensor) && markers_->known(sensor);
+  for (SliderSpinBox* axis : axes_)
+    axis->setEnabled(seed_ok);
   ui_->seedSensorCombo->setEnabled(ui_->seedSensorCombo->count() > 0);
   QString tip;
   if (ui_->seedSensorCombo->count() == 0)

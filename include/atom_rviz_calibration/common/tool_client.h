@@ -2,7 +2,6 @@
 
 #include <QJsonObject>
 #include <QObject>
-#include <QPointer>
 #include <QProcess>
 #include <QStringList>
 
@@ -18,31 +17,39 @@ namespace atom_rviz_calibration
 QString findPackageExecutable(const QString& package, const QString& name);
 
 /**
- * @brief Runs the Python core's `config_tool` as a child process (argument list, never a shell)
- * and hands its one-JSON-object stdout to a callback on the GUI thread.
- *
- * By default the command is `<prefix>/lib/atom_rviz_calibration/config_tool ...` (what rosrun
- * would run; rosrun itself when that is not found); the environment variable ATOM_CONFIG_TOOL
- * (a path to an executable) or setCommand() override it (tests).
- * One request at a time: start() refuses while a previous one runs.
+ * @brief The program that runs tool @p tool of this package: the environment variable
+ * @p env_override when set (a path to an executable; tests), else what rosrun would run, else
+ * rosrun itself (then @p prefix_args is set to {package, tool}).
  */
-class ConfigToolClient : public QObject
+QString resolveTool(const QString& tool, const char* env_override, QStringList* prefix_args);
+
+/**
+ * @brief Runs one of the Python core's command-line tools as a child process (argument list,
+ * never a shell) and hands its one-JSON-object stdout to a callback on the GUI thread.
+ *
+ * One request at a time: start() refuses while a previous one runs. Nothing here waits on the
+ * GUI thread.
+ */
+class JsonToolClient : public QObject
 {
   Q_OBJECT
 public:
   using Done = std::function<void(const QJsonObject& reply)>;
 
-  explicit ConfigToolClient(QObject* parent = nullptr);
-  ~ConfigToolClient() override;
+  /** @param tool executable name in this package; @param env_override variable that overrides it */
+  JsonToolClient(const QString& tool, const char* env_override, QObject* parent = nullptr);
+  ~JsonToolClient() override;
 
   /** @brief Use @p program with @p prefix_args before the sub-command (e.g. "rosrun", {pkg, tool}). */
   void setCommand(const QString& program, const QStringList& prefix_args);
+  /** @brief Use the same program as @p other. */
+  void copyCommandFrom(const JsonToolClient& other) { setCommand(other.program_, other.prefix_args_); }
 
   /** @brief The program and prefix arguments in use (for messages). */
   QString commandDescription() const;
 
   /**
-   * @brief Run `config_tool <args...>`, writing @p stdin_data to its stdin.
+   * @brief Run `<tool> <args...>`, writing @p stdin_data to its stdin.
    *
    * @p done always runs exactly once, with the tool's JSON object, or with
    * {"ok": false, "error": "..."} when the tool could not start, timed out (@p timeout_ms) or
@@ -60,6 +67,20 @@ private:
   QStringList prefix_args_;
   QProcess* process_ = nullptr;
   Done done_;
+};
+
+/**
+ * @brief `config_tool` (find / load / save / schema); the environment variable
+ * ATOM_CONFIG_TOOL overrides the program (tests).
+ */
+class ConfigToolClient : public JsonToolClient
+{
+  Q_OBJECT
+public:
+  explicit ConfigToolClient(QObject* parent = nullptr)
+    : JsonToolClient(QStringLiteral("config_tool"), "ATOM_CONFIG_TOOL", parent)
+  {
+  }
 };
 
 }  // namespace atom_rviz_calibration

@@ -1,4 +1,4 @@
-#include "atom_rviz_calibration/progress_charts.h"
+#include "atom_rviz_calibration/tabs/calibration/progress_charts.h"
 
 #include <QGraphicsLayout>
 #include <QVBoxLayout>

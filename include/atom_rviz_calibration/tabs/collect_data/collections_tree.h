@@ -1,0 +1,22 @@
+#pragma once
+
+#include <QString>
+
+#include "atom_rviz_calibration/common/dataset_summary.h"
+
+class QTreeWidget;
+
+namespace atom_rviz_calibration
+{
+/**
+ * @brief Show @p dataset in @p tree: one item per collection (sensors that detected the pattern
+ * / sensors), one child per sensor label (detected, number of points).
+ *
+ * Expanded collections stay expanded; the newest one is opened when the tree first fills or
+ * grew (a save: what was just labelled). The collection named @p keep is selected again when it
+ * still exists.
+ * @return the selected collection's name, or "" when @p keep is gone
+ */
+QString fillCollectionsTree(QTreeWidget* tree, const DatasetSummary& dataset, const QString& keep);
+
+}  // namespace atom_rviz_calibration

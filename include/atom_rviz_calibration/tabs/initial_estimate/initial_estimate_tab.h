@@ -1,0 +1,119 @@
+#pragma once
+
+#include <QMap>
+#include <QWidget>
+
+#include <array>
+#include <memory>
+#include <string>
+
+#ifndef Q_MOC_RUN
+#include <rviz/config.h>
+#endif
+
+#include "atom_rviz_calibration/common/backend_link.h"
+#include "atom_rviz_calibration/common/panel_types.h"
+
+class QCheckBox;
+class QDoubleSpinBox;
+
+namespace Ui
+{
+class InitialEstimateTab;
+}
+
+namespace atom_rviz_calibration
+{
+class MarkerMirror;
+class SliderSpinBox;
+
+/**
+ * @brief Initial Estimate tab: per-sensor marker visibility/scale, fine pose nudges, save/reset.
+ *
+ * Moves the set_initial_estimate node's markers as RViz's marker client would (MarkerMirror on
+ * /set_initial_estimate). Save Pose / Reset Pose / Reset All call the node's Trigger services
+ * and show their answer; Show/Hide and Scale go through Get/SetSensorInteractiveMarker. Every
+ * call runs on a worker.
+ */
+class InitialEstimateTab : public QWidget
+{
+  Q_OBJECT
+public:
+  /** Axis order of the pose widgets: x y z (metres) roll pitch yaw (degrees). */
+  enum Axis
+  {
+    X,
+    Y,
+    Z,
+    Roll,
+    Pitch,
+    Yaw
+  };
+
+  explicit InitialEstimateTab(QWidget* parent = nullptr);
+  ~InitialEstimateTab() override;
+
+  /** @brief Start the marker mirror and polling for the back end (call once ROS is up). */
+  void initializeRos();
+
+  void save(rviz::Config config) const;
+  void load(const rviz::Config& config);
+
+  BackendLink* backend() { return backend_; }
+  MarkerMirror* markers() { return markers_; }
+  QString selectedSensor() const { return selected_; }
+
+public Q_SLOTS:
+  /** @brief Rebuild the sensors table from a freshly loaded config. */
+  void setConfig(const atom_rviz_calibration::ConfigSummary& summary);
+  /** @brief Select @p sensor in the table (empty: none). */
+  void selectSensor(const QString& sensor);
+
+Q_SIGNALS:
+  void settingsChanged();
+
+private Q_SLOTS:
+  void onSelectionChanged();
+  void onSavePoseClicked();
+  void onResetPoseClicked();
+  void onResetAllClicked();
+  void onAvailabilityChanged(bool available);
+
+private:
+  struct Row
+  {
+    SensorInfo info;
+    bool anchored = false;
+    QCheckBox* show = nullptr;
+    QDoubleSpinBox* scale = nullptr;
+  };
+
+  static CallResult computeGetMarker(ServiceClients& clients, const std::string& service);
+  static CallResult computeSetMarker(ServiceClients& clients, const std::string& service, bool visible, float scale);
+  static CallResult computeTrigger(ServiceClients& clients, const std::string& service);
+
+  void addRow(int r, const SensorInfo& s);
+  void onAxisEdited();
+  void onMarkerPose(const QString& name, bool first);
+  void callTrigger(const std::string& service, const QString& asking);
+  void onMarkerSettingChanged(const QString& sensor);
+  void fetchMarkerSettings();
+  void showPose();
+  bool poseKnown(const QString& sensor) const;
+  void updateEnabled();
+  void setStatus(const QString& text, bool error = false);
+
+  std::unique_ptr<Ui::InitialEstimateTab> ui_;
+  std::array<SliderSpinBox*, 6> axes_{};
+  BackendLink* backend_;
+  MarkerMirror* markers_;
+  QMap<QString, Row> rows_;
+  QString anchored_;
+  QString selected_;
+  QString pending_selection_;  // from the .rviz config, applied once the sensor exists
+  bool trigger_pending_ = false;  // a Save / Reset call is in flight
+  bool hint_shown_ = false;  // the status shows a state hint (not running / waiting) to replace when it clears
+  bool ros_ready_ = false;
+};
+
+}  // namespace atom_rviz_calibration

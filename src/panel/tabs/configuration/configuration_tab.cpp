@@ -1,0 +1,307 @@
+#include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
+
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QLineEdit>
+#include <QTimer>
+
+#include "atom_rviz_calibration/common/tool_client.h"
+#include "atom_rviz_calibration/tabs/configuration/config_form.h"
+#include "atom_rviz_calibration/tabs/configuration/config_pages.h"
+#include "ui_configuration_tab.h"
+
+namespace atom_rviz_calibration
+{
+namespace
+{
+const QColor kProblemColour(0xc6, 0x28, 0x28);
+
+QStringList strings(const QJsonValue& v)
+{
+  QStringList out;
+  for (const QJsonValue& s : v.toArray())
+    out << s.toString();
+  return out;
+}
+}  // namespace
+
+ConfigurationTab::ConfigurationTab(QWidget* parent)
+  : QWidget(parent)
+  , ui_(std::make_unique<Ui::ConfigurationTab>())
+  , tool_(new ConfigToolClient(this))
+  , schema_tool_(new ConfigToolClient(this))
+{
+  ui_->setupUi(this);
+  form_ = new ConfigForm(ui_->generalPage, ui_->patternPage, ui_->sensorsPage, ui_->subTabs, this);
+  ui_->problemsList->hide();
+  ui_->updateButton->setEnabled(false);
+
+  connect(form_, &ConfigForm::edited, this, [this](int pending) {
+    setStatus(QStringLiteral("%1 unsaved change(s) — Update File writes them.").arg(pending));
+  });
+  connect(ui_->loadButton, &QPushButton::clicked, this, &ConfigurationTab::onLoadClicked);
+  connect(ui_->browseButton, &QPushButton::clicked, this, &ConfigurationTab::onBrowseClicked);
+  connect(ui_->updateButton, &QPushButton::clicked, this, &ConfigurationTab::onUpdateClicked);
+  connect(ui_->packageEdit, &QLineEdit::returnPressed, this, &ConfigurationTab::onLoadClicked);
+  connect(ui_->packageEdit, &QLineEdit::editingFinished, this, [this]() {
+    if (ui_->packageEdit->text().trimmed() != package_)
+    {
+      package_ = ui_->packageEdit->text().trimmed();
+      Q_EMIT settingsChanged();
+    }
+  });
+  connect(ui_->problemsList, &QListWidget::itemClicked, this, &ConfigurationTab::onProblemActivated);
+  connect(ui_->subTabs, &QTabWidget::currentChanged, this, &ConfigurationTab::settingsChanged);
+  // Next turn of the event loop: whoever made this tab may still point configTool() elsewhere.
+  QTimer::singleShot(0, this, &ConfigurationTab::fetchSchema);
+}
+
+ConfigurationTab::~ConfigurationTab() = default;
+
+const QMultiMap<QString, QString>& ConfigurationTab::problems() const
+{
+  return form_->problems();
+}
+
+const QJsonObject& ConfigurationTab::pendingChanges() const
+{
+  return form_->changes();
+}
+
+void ConfigurationTab::save(rviz::Config config) const
+{
+  config.mapSetValue("Package", ui_->packageEdit->text().trimmed());
+  config.mapSetValue("Config File", path_);
+  config.mapSetValue("Sub Tab", ui_->subTabs->currentIndex());
+}
+
+void ConfigurationTab::load(const rviz::Config& config)
+{
+  QString package, path;
+  int sub_tab = 0;
+  if (config.mapGetString("Package", &package))
+  {
+    ui_->packageEdit->setText(package);
+    package_ = package;
+  }
+  if (config.mapGetInt("Sub Tab", &sub_tab))
+    ui_->subTabs->setCurrentIndex(sub_tab);
+  if (config.mapGetString("Config File", &path) && !path.isEmpty())
+    QTimer::singleShot(0, this, [this, path]() { loadFile(path); });
+  else if (!package_.isEmpty())
+    QTimer::singleShot(0, this, &ConfigurationTab::onLoadClicked);
+}
+
+// ---------------------------------------------------------------- schema
+
+void ConfigurationTab::fetchSchema()
+{
+  schema_tool_->copyCommandFrom(*tool_);
+  schema_tool_->start({ "schema" }, {}, [this](const QJsonObject& r) { onSchemaDone(r); });
+}
+
+void ConfigurationTab::onSchemaDone(const QJsonObject& reply)
+{
+  schema_done_ = true;
+  const QStringList modalities = strings(reply.value("modalities"));
+  const QStringList pattern_types = strings(reply.value("pattern_types"));
+  const QStringList dictionaries = strings(reply.value("dictionaries"));
+  if (!reply.value("ok").toBool() || modalities.isEmpty() || pattern_types.isEmpty() || dictionaries.isEmpty())
+  {
+    const QString why = reply.value("ok").toBool()
+                            ? QStringLiteral("its answer has no modalities, pattern_types or dictionaries list")
+                            : reply.value("error").toString("no reason given");
+    setStatus(QStringLiteral("%1 schema failed (%2): the modality, pattern type and dictionary lists only show the "
+                             "file's values.")
+                  .arg(schema_tool_->commandDescription(), why),
+              true);
+    return;
+  }
+  form_->setSchema(modalities, pattern_types, dictionaries);
+}
+
+// ---------------------------------------------------------------- find / load / save
+
+void ConfigurationTab::loadPath(const QString& path)
+{
+  loadFile(path);
+}
+
+void ConfigurationTab::onLoadClicked()
+{
+  const QString package = ui_->packageEdit->text().trimmed();
+  if (package.isEmpty())
+  {
+    if (!path_.isEmpty())
+      loadFile(path_);
+    else
+      setStatus("Enter the ROS package that holds calibration/config.yml, or use Browse… to pick a file.", true);
+    return;
+  }
+  if (package != package_)
+  {
+    package_ = package;
+    Q_EMIT settingsChanged();
+  }
+  setBusy(true, QStringLiteral("Looking for package '%1'…").arg(package));
+  tool_->start({ "find", package }, {}, [this](const QJsonObject& r) { onFindDone(r); });
+}
+
+void ConfigurationTab::onFindDone(const QJsonObject& reply)
+{
+  setBusy(false, {});
+  if (!reply.value("ok").toBool())
+  {
+    setStatus(reply.value("error").toString("config_tool gave no reason"), true);
+    return;
+  }
+  loadFile(reply.value("path").toString());
+}
+
+void ConfigurationTab::onBrowseClicked()
+{
+  const QString start = path_.isEmpty() ? QString() : QFileInfo(path_).absolutePath();
+  const QString file =
+      QFileDialog::getOpenFileName(this, "Open calibration config", start, "Calibration config (*.yml *.yaml);;All files (*)");
+  if (!file.isEmpty())
+    loadFile(file);
+}
+
+void ConfigurationTab::loadFile(const QString& path)
+{
+  if (tool_->busy())
+    return;
+  setBusy(true, QStringLiteral("Loading %1…").arg(path));
+  tool_->start({ "load", path }, {}, [this](const QJsonObject& r) { onLoadDone(r); });
+}
+
+void ConfigurationTab::onLoadDone(const QJsonObject& reply)
+{
+  setBusy(false, {});
+  if (!reply.value("ok").toBool())
+  {
+    after_load_note_.clear();
+    setStatus(reply.value("error").toString("config_tool gave no reason"), true);
+    return;
+  }
+  const QString path = reply.value("path").toString();
+  const bool path_changed = path != path_;
+  path_ = path;
+  form_->setConfig(reply.value("config").toObject(), reply.value("version"));
+  ui_->updateButton->setEnabled(true);
+  ui_->fileLabel->setText(QStringLiteral("File: %1").arg(path_));
+  setProblems(reply.value("problems").toArray());
+  const QString note = after_load_note_;
+  after_load_note_.clear();
+  if (problems().isEmpty())
+    setStatus(note + QStringLiteral("Loaded (config version %1).").arg(form_->value("version").toVariant().toString()));
+  else
+    setStatus(note + QStringLiteral("Loaded, but the core found %1 problem(s): fix the marked fields, then Update File.")
+                         .arg(problems().size()),
+              true);
+  Q_EMIT configLoaded(summary());
+  if (path_changed)
+    Q_EMIT settingsChanged();
+}
+
+ConfigSummary ConfigurationTab::summary() const
+{
+  ConfigSummary s;
+  s.path = path_;
+  s.package_name = package_;
+  s.anchored_sensor = form_->value("anchored_sensor").toString();
+  for (const QString& name : form_->sensorNames())
+  {
+    const QString p = "sensors." + name + ".";
+    s.sensors.push_back({ name, form_->value(p + "modality").toString(), form_->value(p + "link").toString(),
+                          form_->value(p + "parent_link").toString(), form_->value(p + "child_link").toString() });
+  }
+  s.patterns = form_->patternNames();
+  return s;
+}
+
+void ConfigurationTab::onUpdateClicked()
+{
+  if (path_.isEmpty())
+  {
+    setStatus("Load a config.yml first.", true);
+    return;
+  }
+  const QJsonObject changes = form_->changes();
+  if (changes.isEmpty())
+  {
+    setStatus("Nothing to write: no field was edited since the file was loaded.");
+    return;
+  }
+  const QByteArray body = QJsonDocument(QJsonObject{ { "changes", changes } }).toJson(QJsonDocument::Compact);
+  setBusy(true, QStringLiteral("Writing %1 change(s) to %2…").arg(changes.size()).arg(path_));
+  tool_->start({ "save", path_ }, body, [this](const QJsonObject& r) { onSaveDone(r); });
+}
+
+void ConfigurationTab::onSaveDone(const QJsonObject& reply)
+{
+  setBusy(false, {});
+  if (reply.value("ok").toBool())
+  {
+    const QString path = path_;
+    setProblems({});
+    after_load_note_ = QStringLiteral("Saved %1. ").arg(path);
+    if (reply.contains("config"))
+      onLoadDone(reply);  // the core answers with the file as it now is
+    else
+      loadFile(path);  // no config in the answer: read it back
+    return;
+  }
+  const QJsonArray problems = reply.value("problems").toArray();
+  if (!problems.isEmpty())
+  {
+    setProblems(problems);
+    setStatus(QStringLiteral("Not saved: %1 invalid value(s) — fix the marked fields. The file was not changed.")
+                  .arg(problems.size()),
+              true);
+  }
+  else
+    setStatus(QStringLiteral("Not saved: %1").arg(reply.value("error").toString("config_tool gave no reason")), true);
+}
+
+// ---------------------------------------------------------------- problems
+
+void ConfigurationTab::setProblems(const QJsonArray& problems)
+{
+  form_->setProblems(problems);
+  ui_->problemsList->clear();
+  for (const QJsonValue& p : problems)
+  {
+    const QString key = p.toObject().value("key").toString();
+    const QString message = p.toObject().value("message").toString();
+    auto* item = new QListWidgetItem(QStringLiteral("⚠ %1: %2").arg(key.isEmpty() ? "(file)" : key, message));
+    item->setData(Qt::UserRole, key);
+    item->setForeground(kProblemColour);
+    ui_->problemsList->addItem(item);
+  }
+  ui_->problemsList->setVisible(!problems.isEmpty());
+}
+
+void ConfigurationTab::onProblemActivated()
+{
+  if (const QListWidgetItem* item = ui_->problemsList->currentItem())
+    form_->goToKey(item->data(Qt::UserRole).toString());
+}
+
+void ConfigurationTab::setBusy(bool busy, const QString& status)
+{
+  ui_->loadButton->setEnabled(!busy);
+  ui_->browseButton->setEnabled(!busy);
+  ui_->updateButton->setEnabled(!busy && !path_.isEmpty());
+  if (!status.isEmpty())
+    setStatus(status);
+}
+
+void ConfigurationTab::setStatus(const QString& text, bool error)
+{
+  ui_->statusLabel->setText(text);
+  ui_->statusLabel->setStyleSheet(error ? "color: #c62828;" : "");
+}
+
+}  // namespace atom_rviz_calibration
