@@ -5,9 +5,7 @@ tests can feed synthetic points without files.
 """
 import numpy as np
 
-from .errors import DatasetError
-
-LIDAR_MODALITIES = ("lidar3d", "lidar2d", "depth")
+from ..errors import DatasetError
 
 
 def camera_corners(label, pattern, where):

@@ -1,0 +1,146 @@
+"""``rosrun atom_rviz_calibration calibrate -json DATASET [flags]``: the calibrate command.
+
+The flags of ATOM's calibrate plus a few newer ones, defined once in :mod:`.flags`. Selections
+(``-ssf`` / ``-csf``) go through the safe selection parser, never ``eval``. Progress is printed,
+and published latched on ``/calibrate/progress`` when a ROS master is up (:mod:`.progress`).
+SIGINT / SIGTERM stop the solver; the best iterate is still written.
+Exit codes: 0 converged, 1 solve failed / unobservable, 2 bad input, 130 stopped.
+"""
+import json
+import os
+import signal
+import sys
+import time
+
+from ..dataset import load_dataset, load_sensor_data, select_collections, select_sensors
+from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
+from ..fileio import atomic_write_bytes
+from ..optim import (Options, build_problem, collection_table, covariance, evaluate, failure_dict, initial_state,
+                     load_truth, optimised_dataset, results_dict, sensor_table, solve, transform_sigmas,
+                     write_dataset, write_urdf)
+from . import flags
+from .progress import make_progress
+
+
+def build_parser():
+    """The calibrate parser (built from the flag definitions in :mod:`.flags`)."""
+    return flags.build_parser()
+
+
+def parse_args(argv):
+    """Parsed and checked flags (argparse.Namespace); exits 2 with one line on a bad command line."""
+    return flags.parse_args(argv)
+
+
+def _load(path):
+    """(dataset dict, folder, load_data callable) via the data layer."""
+    if not os.path.isfile(path):
+        raise DatasetError(f"-json: dataset file '{path}' does not exist")
+    d = load_dataset(path)
+    folder = os.path.dirname(os.path.abspath(path))
+
+    def load_data(ckey, sensor):
+        return load_sensor_data(folder, d, ckey, sensor)
+    return d, folder, load_data
+
+
+def options_from_args(args, dataset):
+    """Options from the flags; selections through the safe parser (SelectionError if bad)."""
+    sensors = collections = None
+    if args.sensor_selection_function:
+        sensors = select_sensors(args.sensor_selection_function, list(dataset.get("sensors") or {}))
+    if args.collection_selection_function:
+        collections = select_collections(args.collection_selection_function, sorted(dataset.get("collections") or {}))
+    sigma = {"rgb": args.rgb_sigma, "lidar3d": args.lidar_sigma, "lidar2d": args.lidar_sigma, "depth": args.lidar_sigma}
+    return Options(sigma=sigma, optimize_intrinsics=args.optimize_intrinsics,
+                   use_incomplete_collections=args.use_incomplete_collections,
+                   remove_partial_detections=args.remove_partial_detections, sample_residuals=args.sample_residuals,
+                   seed=args.sample_seed, noisy_initial_guess=tuple(args.noisy_initial_guess or (0.0, 0.0)),
+                   loss=args.loss, f_scale=args.f_scale, max_iterations=args.max_iterations, pattern=args.pattern,
+                   lidar_residual=args.lidar_residual,
+                   sensors=sensors, collections=collections)
+
+
+def _write_results(path, res):
+    if path:
+        atomic_write_bytes(os.path.abspath(path), json.dumps(res, indent=1).encode())
+
+
+def _final(progress, status, message, it=0, total=0.0, rms=None, units=None, elapsed=0.0):
+    progress({"iteration": it, "total_error": total, "sensor_rms": rms or {}, "units": units or {},
+              "elapsed": elapsed, "status": status, "message": message})
+
+
+def run(args, progress=None, stop=None):
+    """Run a calibration from parsed flags. Returns ``(exit_code, results dict)``."""
+    progress = progress or (lambda rec: None)
+    try:
+        dataset, folder, load_data = _load(args.json_file)
+        options = options_from_args(args, dataset)
+        problem = build_problem(dataset, load_data, options)
+        truth = load_truth(args.ground_truth, dataset) if args.ground_truth else None
+    except AtomError as exc:
+        _final(progress, "failed", str(exc))
+        return 2, failure_dict(str(exc))
+    if args.verbose:
+        print(f"{len(problem.collections)} collections, sensors {[s.name for s in problem.sensors]}, "
+              f"anchored {problem.anchored_sensor}, pattern {problem.pattern_name} "
+              f"({'fixed' if problem.pattern_fixed else 'one pose per collection'})")
+        for c, why in problem.dropped.items():
+            print(f"  removed collection {c}: {why}")
+    try:
+        result = solve(problem, initial_state(problem), progress=progress, should_stop=stop)
+    except (UnobservableError, CalibrationError) as exc:
+        _final(progress, "failed", str(exc))
+        return 1, failure_dict(str(exc))
+    cov, sigma2 = covariance(problem, evaluate(problem, result.state, jac=True), options.loss, options.f_scale)
+    blocks = evaluate(problem, result.state, moments=False)  # every residual, for the tables
+    outputs, code = {}, {"converged": 0, "stopped": 130}.get(result.status, 1)
+    try:
+        if args.output_xacro:
+            how = write_urdf(dataset, problem, result.state, args.output_xacro, base_dir=folder)
+            outputs["urdf"] = os.path.abspath(args.output_xacro)
+            outputs["urdf_written_as"] = how  # "edited": the description's text; "expanded": the URDF
+        if args.output_json:
+            write_dataset(optimised_dataset(dataset, problem, result.state), args.output_json, folder)
+            outputs["json"] = os.path.abspath(args.output_json)
+    except AtomError as exc:
+        result.message += f"; export failed: {exc}"
+        code = code or 1
+    res = results_dict(problem, result, blocks, transform_sigmas(problem, cov), truth, outputs,
+                              extra={"residual_variance_factor": sigma2})
+    last = result.history[-1] if result.history else {}
+    if last.get("status") != result.status:  # e.g. stopped: the last record said "running"
+        _final(progress, result.status, result.message, result.iterations, last.get("total_error", 0.0),
+               last.get("sensor_rms"), last.get("units"), result.elapsed)
+    return code, res
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    stopped = {"flag": False}
+
+    def on_signal(signum, frame):  # noqa: ARG001
+        stopped["flag"] = True
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    t0 = time.monotonic()
+    progress = make_progress(args)
+    code, res = run(args, progress=progress, stop=lambda: stopped["flag"])
+    if res.get("sensors"):
+        print(sensor_table(res))
+        if args.verbose:
+            print(collection_table(res))
+        for w in res.get("warnings", []):
+            print(f"warning: {w}")
+        for o in res["outliers"][:10]:
+            print(f"outlier: collection {o['collection']} sensor {o['sensor']}: normalised RMS "
+                  f"{o['normalised_rms']:.1f} ({o['n_above_3sigma']} of {o['n_residuals']} residuals beyond 3 sigma)")
+    print(f"{res['status']}: {res['message']} ({time.monotonic() - t0:.2f} s)",
+          file=sys.stdout if code == 0 else sys.stderr)
+    _write_results(args.results_file, res)
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
