@@ -1,7 +1,7 @@
 // End to end through the panel: the real CalibrationPanel (its four tabs wired by the panel
 // itself) on a real X display, driven only through its widgets, against the real demo back end
 // (simulator, set_initial_estimate, collect_data; test/ros/e2e_panel_demo.test), through the
-// four phases, ending with the calibrated URDF against the simulator's true robot (SPEC §9 bars).
+// four phases, ending with the calibrated URDF against the simulator's true robot (the accuracy bars).
 //
 // The phases are separate gtest cases that run in order on one panel; a failed phase makes the
 // later ones fail (they need its result) with their own message.
@@ -44,18 +44,17 @@
 #include <ros/package.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
-#include <std_msgs/String.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "../panel/panel_test_utils.h"
 #include "atom_rviz_calibration/calibration_panel.h"
-#include "atom_rviz_calibration/calibration_tab.h"
-#include "atom_rviz_calibration/collect_data_tab.h"
-#include "atom_rviz_calibration/config_tool_client.h"
-#include "atom_rviz_calibration/configuration_tab.h"
-#include "atom_rviz_calibration/initial_estimate_tab.h"
-#include "atom_rviz_calibration/progress_charts.h"
+#include "atom_rviz_calibration/common/tool_client.h"
+#include "atom_rviz_calibration/tabs/calibration/calibration_tab.h"
+#include "atom_rviz_calibration/tabs/calibration/progress_charts.h"
+#include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
+#include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
 
 using namespace atom_rviz_calibration;
 using namespace panel_test;
@@ -307,21 +306,14 @@ TEST(E2EPanelDemo, Phase2_InitialEstimateNudgeMovesTheTfAndSaveWritesTheUrdf)
   x->setValue(x0);
   EXPECT_TRUE(waitFor([&]() { return lookup(now) && std::abs(now.transform.translation.x - before.transform.translation.x) < 1e-6; }, 5000))
       << "TF x " << now.transform.translation.x << " after putting it back, wanted " << before.transform.translation.x;
-  std::atomic<bool> saved{ false };
-  std::string status;
-  std::mutex status_mutex;
-  ros::Subscriber status_sub = ros::NodeHandle().subscribe<std_msgs::String>(
-      "/set_initial_estimate/status", 10, [&](const std_msgs::StringConstPtr& m) {
-        std::lock_guard<std::mutex> lock(status_mutex);
-        status = m->data;
-        if (m->data.find("saved the initial estimate") == 0)
-          saved = true;
-      });
-  pump(500);  // the latched status of an earlier action is not this save's
-  saved = false;
-  QTest::mouseClick(child<QPushButton>(tab, "savePoseButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return saved.load() && fileExists(g.initial_estimate); }, 15000))
-      << "no initial-estimate URDF at " << g.initial_estimate << "; set_initial_estimate says: " << status;
+  // Save Pose calls set_initial_estimate's save_poses service; its answer is the status line.
+  auto* save = child<QPushButton>(tab, "savePoseButton");
+  ASSERT_TRUE(save->isEnabled());
+  QTest::mouseClick(save, Qt::LeftButton);
+  ASSERT_TRUE(waitFor([&]() { return save->isEnabled() && fileExists(g.initial_estimate); }, 15000))
+      << "no initial-estimate URDF at " << g.initial_estimate << "; status: " << text(tab, "statusLabel");
+  EXPECT_NE(text(tab, "statusLabel").find("set_initial_estimate: "), std::string::npos) << text(tab, "statusLabel");
+  EXPECT_TRUE(child<QLabel>(tab, "statusLabel")->styleSheet().isEmpty()) << "Save Pose failed: " << text(tab, "statusLabel");
   // The saved URDF has lidar2d back at its nominal pose (the nudge was undone).
   const QJsonObject diff = compareUrdfs(g.initial_estimate, g.nominal_urdf);
   ASSERT_FALSE(diff.contains("error")) << diff.value("error").toString().toStdString();
@@ -441,7 +433,9 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   ASSERT_GE(g_kept_collections, g.collections) << "phase 3 did not collect enough";
   CalibrationTab* tab = g_panel->calibrationTab();
   g_panel->setCurrentTab(3);
-  auto* json = child<QLineEdit>(tab, "jsonEdit");
+  ASSERT_TRUE(waitFor([&]() { return tab->flagsDone(); }, 30000));
+  ASSERT_TRUE(tab->flagsReady()) << text(tab, "runStatusLabel");
+  auto* json = child<QLineEdit>(tab, "arg_json_file");
   const QString dataset = QDir(QString::fromStdString(g.dataset_dir)).filePath("dataset.json");
   // Pre-filled from the Collect Data tab (get_dataset's _metadata.dataset_file).
   ASSERT_TRUE(waitFor([&]() { return !json->text().isEmpty(); }, 5000)) << "-json was not pre-filled from the dataset";
@@ -449,7 +443,7 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
 
   const std::string calibrated = g.results_dir + "/e2e_calibrated.urdf";
   std::remove(calibrated.c_str());
-  auto* ox = child<QLineEdit>(tab, "oxEdit");
+  auto* ox = child<QLineEdit>(tab, "arg_output_xacro");
   ox->clear();
   QTest::keyClicks(ox, QString::fromStdString(calibrated));
   EXPECT_TRUE(tab->arguments().contains("-ox")) << tab->arguments().join(' ').toStdString();
@@ -502,7 +496,7 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   ASSERT_FALSE(errors.contains("error")) << errors.value("error").toString().toStdString();
   ASSERT_EQ(errors.size(), 4);
   std::ostringstream report;
-  report << "calibrated (panel, " << g_kept_collections << " collections) vs true robot, SPEC §9 bars:\n";
+  report << "calibrated (panel, " << g_kept_collections << " collections) vs true robot, accuracy bars:\n";
   char line[200];
   std::snprintf(line, sizeof(line), "  %-13s %-18s %-8s %9s %9s %12s\n", "sensor", "joint", "modality", "err t mm", "err r deg", "bar");
   report << line;

@@ -10,9 +10,16 @@
 
 #include <functional>
 #include <mutex>
+#include <ostream>
 #include <vector>
 
 #include <ros/ros.h>
+
+/** gtest prints a QString as its text (not as bytes) in failure messages. */
+inline void PrintTo(const QString& s, std::ostream* os)
+{
+  *os << '"' << s.toStdString() << '"';
+}
 
 namespace panel_test
 {

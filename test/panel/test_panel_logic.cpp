@@ -1,8 +1,13 @@
-// Pure logic of the panel (no ROS master, no widgets): rotation maths, the calibrate command
-// line, the dataset summary the Collect Data tree is built from.
+// Pure logic of the panel (no ROS master, no widgets): rotation maths, calibrate's flags and the
+// argument list built from them, the displayed command line, the dataset summary the Collect
+// Data tree is built from.
 #include <gtest/gtest.h>
 
 #include <QByteArray>
+#include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QString>
 #include <QStringList>
 
@@ -12,9 +17,10 @@
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
 
-#include "atom_rviz_calibration/calibrate_command.h"
-#include "atom_rviz_calibration/panel_types.h"
-#include "atom_rviz_calibration/pose_math.h"
+#include "atom_rviz_calibration/common/calibrate_flags.h"
+#include "atom_rviz_calibration/common/command_line.h"
+#include "atom_rviz_calibration/common/dataset_summary.h"
+#include "atom_rviz_calibration/common/pose_math.h"
 
 using namespace atom_rviz_calibration;
 
@@ -83,80 +89,195 @@ TEST(PoseMath, UnnormalisedQuaternionIsNormalised)
   EXPECT_NEAR(back.yaw, 0.5, 1e-12);
 }
 
-TEST(CalibrateCommand, OnlyJsonAndResultsByDefault)
+// ------------------------------------------------------------------ calibrate's flags
+
+namespace
 {
-  CalibrateOptions o;
-  o.json_file = "/data/dataset.json";
-  o.results_file = "/tmp/r.json";
-  EXPECT_EQ(calibrateArguments(o), (QStringList{ "-json", "/data/dataset.json", "-rf", "/tmp/r.json" }));
+QJsonObject fakeDescription()
+{
+  QFile f(QStringLiteral(ATOM_PANEL_TEST_DIR "/fake_calibrate_flags.json"));
+  EXPECT_TRUE(f.open(QIODevice::ReadOnly)) << "no " << f.fileName().toStdString();
+  return QJsonDocument::fromJson(f.readAll()).object();
 }
 
-TEST(CalibrateCommand, EveryOptionInListingOrder)
+FlagSet fakeFlags()
 {
-  CalibrateOptions o;
-  o.json_file = "/d.json";
-  o.verbose = o.view_optimization = o.ros_visualization = o.show_images = o.optimize_intrinsics = true;
-  o.use_sample_residuals = true;
-  o.sample_residuals = 3;
-  o.use_sample_seed = true;
-  o.sample_seed = 17;
-  o.all_joints_fixed = o.use_incomplete_collections = o.remove_partial_detections = true;
-  o.use_noisy_initial_guess = true;
-  o.noise_translation_m = 0.1;
-  o.noise_rotation_rad = 0.05;
-  o.use_sensor_selection = true;
-  o.selected_sensors = QStringList{ "hand_camera", "lidar3d" };
-  o.use_collection_range = true;
-  o.collection_min = 2;
-  o.collection_max = 15;
-  o.use_output_xacro = true;
-  o.output_xacro = "/o/robot.urdf.xacro";
-  o.use_output_json = true;
-  o.output_json = "/o/d.json";
-  o.initial_pose_ghost = o.phased = true;
-  o.use_loss = true;
-  o.loss = "huber";
-  const QStringList expected{ "-json", "/d.json", "-v", "-vo", "-rv", "-si", "-oi", "-sr", "3", "-ss", "17",
-                              "-ajf", "-uic", "-rpd", "-nig", "0.1", "0.05", "-ssf", "hand_camera,lidar3d",
-                              "-csf", "2-15", "-ox", "/o/robot.urdf.xacro", "-oj", "/o/d.json", "-ipg",
-                              "-phased", "-loss", "huber" };
-  EXPECT_EQ(calibrateArguments(o), expected);
+  FlagSet flags;
+  QString error;
+  QStringList warnings;
+  EXPECT_TRUE(parseFlagSet(fakeDescription(), &flags, &error, &warnings)) << error.toStdString();
+  EXPECT_TRUE(warnings.isEmpty()) << warnings.join("; ").toStdString();
+  return flags;
 }
 
-TEST(CalibrateCommand, EnabledOutputWithoutPathIsLeftOut)
+QString parseError(const QJsonObject& json, QStringList* warnings = nullptr)
 {
-  CalibrateOptions o;
-  o.json_file = "/d.json";
-  o.use_output_xacro = true;  // no path typed yet: do not pass a dangling -ox
-  EXPECT_FALSE(calibrateArguments(o).contains("-ox"));
+  FlagSet flags;
+  QString error;
+  QStringList w;
+  EXPECT_FALSE(parseFlagSet(json, &flags, &error, &w));
+  if (warnings)
+    *warnings = w;
+  return error;
+}
+}  // namespace
+
+TEST(CalibrateFlags, DescriptionIsReadInGroupOrder)
+{
+  const FlagSet flags = fakeFlags();
+  ASSERT_GE(flags.flags.size(), 10);
+  QStringList groups;
+  for (const Flag& f : flags.flags)
+    if (groups.isEmpty() || groups.last() != f.group)
+      groups << f.group;
+  EXPECT_EQ(groups, (QStringList{ "input", "selection", "solver", "noise", "output" }));
+  EXPECT_EQ(flags.groupTitle("noise"), "Noise model");
+  const Flag* json = flags.find(kDatasetDest);
+  ASSERT_NE(json, nullptr);
+  EXPECT_EQ(json->name, "-json");
+  EXPECT_TRUE(json->required);
+  ASSERT_NE(flags.find(kResultsFileDest), nullptr);
+  EXPECT_EQ(flags.find(kResultsFileDest)->name, "-rf");
+  for (const char* gone : { "ros_visualization", "show_images", "initial_pose_ghost", "phased_execution", "all_joints_fixed" })
+    EXPECT_EQ(flags.find(gone), nullptr) << gone;
 }
 
-TEST(CalibrateCommand, DisplayQuotesSelectionsAndUnsafeArguments)
+TEST(CalibrateFlags, ValuesPrefillWithTheSuggestionElseTheDefault)
+{
+  const FlagSet flags = fakeFlags();
+  const Flag* sr = flags.find("sample_residuals");
+  ASSERT_NE(sr, nullptr);
+  EXPECT_EQ(sr->type, "float");
+  EXPECT_TRUE(sr->values[0].has_min && sr->values[0].min_exclusive);
+  EXPECT_FALSE(sr->values[0].has_max);
+  EXPECT_EQ(sr->initialText(0), "0.5");
+  const Flag* nig = flags.find("noisy_initial_guess");
+  ASSERT_NE(nig, nullptr);
+  ASSERT_EQ(nig->values.size(), 2);
+  EXPECT_EQ(nig->values[0].unit, "m");
+  EXPECT_EQ(nig->values[1].unit, "rad");
+  EXPECT_EQ(nig->syntax(), nig->values[0].metavar + " " + nig->values[1].metavar);
+  const Flag* mi = flags.find("max_iterations");
+  ASSERT_NE(mi, nullptr);
+  EXPECT_EQ(mi->initialText(0), "200");  // an integer stays an integer
+  EXPECT_TRUE(mi->valueSummary().contains("default 100")) << mi->valueSummary().toStdString();
+  const Flag* loss = flags.find("loss");
+  ASSERT_NE(loss, nullptr);
+  EXPECT_EQ(loss->values[0].choices, (QStringList{ "linear", "huber", "soft_l1" }));
+  EXPECT_EQ(flags.find(kDatasetDest)->initialText(0), "");  // no default, no suggestion
+  EXPECT_TRUE(flags.find("verbose")->isBool());
+}
+
+TEST(CalibrateFlags, OnlyTheDatasetAndTheResultsFileByDefault)
+{
+  const FlagSet flags = fakeFlags();
+  FlagStates states;
+  states[kDatasetDest] = { false, { "/data/dataset.json" } };  // required: passed even when not "on"
+  states["sample_seed"] = { false, { "17" } };                 // off: left out
+  EXPECT_EQ(buildCalibrateArguments(flags, states, "/tmp/r.json"),
+            (QStringList{ "-json", "/data/dataset.json", "-rf", "/tmp/r.json" }));
+  EXPECT_TRUE(missingRequiredFlags(flags, states).isEmpty());
+  EXPECT_EQ(missingRequiredFlags(flags, {}), QStringList{ "-json" });
+}
+
+TEST(CalibrateFlags, FlagsThatAreOnFollowTheDisplayOrder)
+{
+  const FlagSet flags = fakeFlags();
+  FlagStates states;
+  states[kDatasetDest] = { true, { "/d.json" } };
+  states["verbose"] = { true, {} };
+  states["noisy_initial_guess"] = { true, { "0.1", "0.05" } };
+  states["collection_selection_function"] = { true, { "0-9 !7" } };
+  states["sample_residuals"] = { true, { "0.5" } };
+  states["output_xacro"] = { true, { "/o/robot.urdf.xacro" } };
+  states[kResultsFileDest] = { true, { "/elsewhere.json" } };  // never taken from the table
+  const QStringList expected{ "-json", "/d.json", "-csf", "0-9 !7", "-sr", "0.5", "-nig", "0.1", "0.05",
+                              "-ox", "/o/robot.urdf.xacro", "-v", "-rf", "/r.json" };
+  EXPECT_EQ(buildCalibrateArguments(flags, states, "/r.json"), expected);
+}
+
+TEST(CalibrateFlags, ValuedFlagWithoutItsValueIsLeftOut)
+{
+  const FlagSet flags = fakeFlags();
+  FlagStates states;
+  states[kDatasetDest] = { true, { "/d.json" } };
+  states["output_xacro"] = { true, { "  " } };  // on, but no path typed yet: no dangling -ox
+  states["noisy_initial_guess"] = { true, { "0.1" } };  // one of its two values missing
+  const QStringList args = buildCalibrateArguments(flags, states, {});
+  EXPECT_FALSE(args.contains("-ox"));
+  EXPECT_FALSE(args.contains("-nig"));
+  EXPECT_FALSE(args.contains("-rf")) << "no results file given: none passed";
+}
+
+TEST(CalibrateFlags, MalformedDescriptionsNameWhatIsWrong)
+{
+  QJsonObject json = fakeDescription();
+  json.remove("flags");
+  EXPECT_TRUE(parseError(json).contains("\"flags\"")) << parseError(json).toStdString();
+
+  json = fakeDescription();
+  json["format"] = 2;
+  EXPECT_TRUE(parseError(json).contains("format 2")) << parseError(json).toStdString();
+
+  json = fakeDescription();
+  QJsonArray flags = json["flags"].toArray();
+  QJsonObject sr;
+  for (int i = 0; i < flags.size(); ++i)
+    if (flags[i].toObject()["name"] == "-sr")
+    {
+      sr = flags[i].toObject();
+      sr.remove("dest");
+      flags[i] = sr;
+    }
+  json["flags"] = flags;
+  const QString no_dest = parseError(json);
+  EXPECT_TRUE(no_dest.contains("-sr") && no_dest.contains("\"dest\"")) << no_dest.toStdString();
+
+  json = fakeDescription();
+  json["flags"] = QJsonArray();
+  EXPECT_TRUE(parseError(json).contains("no flags"));
+
+  // What the process runner hands over when calibrate printed no JSON at all.
+  EXPECT_EQ(parseError(QJsonObject{ { "ok", false }, { "error", "calibrate exited with code 1" } }),
+            "calibrate exited with code 1");
+}
+
+TEST(CalibrateFlags, UnknownValueTypeIsEditedAsTextWithAWarning)
+{
+  QJsonObject json = fakeDescription();
+  QJsonArray flags = json["flags"].toArray();
+  QJsonObject first = flags[0].toObject();
+  QJsonArray values = first["values"].toArray();
+  QJsonObject v = values[0].toObject();
+  v["type"] = "colour";
+  values[0] = v;
+  first["values"] = values;
+  flags[0] = first;
+  json["flags"] = flags;
+  FlagSet out;
+  QString error;
+  QStringList warnings;
+  ASSERT_TRUE(parseFlagSet(json, &out, &error, &warnings)) << error.toStdString();
+  ASSERT_EQ(warnings.size(), 1);
+  EXPECT_TRUE(warnings[0].contains("colour")) << warnings[0].toStdString();
+  EXPECT_EQ(out.flags[0].values[0].type, "string");
+}
+
+TEST(CommandLine, DisplayQuotesSelectionsAndUnsafeArguments)
 {
   const QString line = commandLineForDisplay(
-      "rosrun", { "atom_rviz_calibration", "calibrate", "-json", "/my data/d.json", "-csf", "0-5", "-ssf", "a,b", "-ox",
-                  "/o/it's.urdf" });
-  EXPECT_EQ(line, "rosrun atom_rviz_calibration calibrate -json '/my data/d.json' -csf \"0-5\" -ssf \"a,b\" -ox "
-                  "'/o/it'\\''s.urdf'");
+      "rosrun",
+      { "atom_rviz_calibration", "calibrate", "-json", "/my data/d.json", "-csf", "0-5", "-ssf", "a,b", "-sr", "0.5",
+        "-ox", "/o/it's.urdf" },
+      { "-csf", "-ssf" });
+  EXPECT_EQ(line, "rosrun atom_rviz_calibration calibrate -json '/my data/d.json' -csf \"0-5\" -ssf \"a,b\" -sr 0.5 "
+                  "-ox '/o/it'\\''s.urdf'");
+  EXPECT_EQ(commandLineForDisplay("calibrate", { "-csf", "0-9 !7" }, { "-csf" }), "calibrate -csf '0-9 !7'");
 }
 
-TEST(CalibrateCommand, EmptyJsonIsVisiblyEmpty)
+TEST(CommandLine, EmptyArgumentIsVisiblyEmpty)
 {
   EXPECT_EQ(quoteForDisplay(""), "''");
-}
-
-TEST(CalibrateCommand, HelpCoversEveryFlagOnce)
-{
-  QStringList flags;
-  for (const auto& h : calibrateFlagHelp())
-  {
-    EXPECT_FALSE(flags.contains(h.flag)) << h.flag.toStdString();
-    EXPECT_FALSE(h.description.isEmpty()) << h.flag.toStdString();
-    flags << h.flag;
-  }
-  for (const char* f : { "-json", "-v", "-vo", "-rv", "-si", "-oi", "-sr", "-ss", "-ajf", "-uic", "-rpd", "-nig",
-                         "-ssf", "-csf", "-ox", "-oj", "-ipg", "-phased", "-loss", "-rf" })
-    EXPECT_TRUE(flags.contains(f)) << f;
 }
 
 TEST(DatasetSummary, CountsDetectionsAndPointsPerSensor)

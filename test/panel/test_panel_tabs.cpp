@@ -1,5 +1,7 @@
-// Qt-level tests of the panel's tabs against recording ROS servers/subscribers in this process.
-// Run by test/ros/panel_tabs.test (rostest: it provides the master). QT_QPA_PLATFORM=offscreen.
+// Qt-level tests of the Initial Estimate, Collect Data and Configuration tabs against recording
+// ROS servers/subscribers in this process (panel_fakes.h) and the fake config_tool. Run by
+// test/ros/panel_tabs.test (rostest: it provides the master). QT_QPA_PLATFORM=offscreen. The
+// Calibration tab and the shared pieces have their own files; main() is here.
 #include <gtest/gtest.h>
 
 #include <QAction>
@@ -14,15 +16,12 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
-#include <QMenu>
-#include <QPlainTextEdit>
 #include <QPushButton>
 #include <QSignalSpy>
-#include <QSpinBox>
+#include <QSlider>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
-#include <QToolButton>
 #include <QTreeWidget>
 
 #include <cmath>
@@ -31,245 +30,24 @@
 #include <fstream>
 
 #include <ros/ros.h>
-#include <std_msgs/String.h>
-#include <rviz/config.h>
 #include <visualization_msgs/InteractiveMarkerFeedback.h>
-#include <visualization_msgs/InteractiveMarkerUpdate.h>
 
-#include <atom_rviz_calibration/DeleteCollection.h>
-#include <atom_rviz_calibration/GetDataset.h>
-#include <atom_rviz_calibration/GetSensorInteractiveMarker.h>
-#include <atom_rviz_calibration/OptimizationProgress.h>
-#include <atom_rviz_calibration/SaveCollection.h>
-#include <atom_rviz_calibration/SetSensorInteractiveMarker.h>
-
-#include "atom_rviz_calibration/calibration_panel.h"
-#include "atom_rviz_calibration/calibration_tab.h"
-#include "atom_rviz_calibration/collect_data_tab.h"
-#include "atom_rviz_calibration/config_tool_client.h"
-#include "atom_rviz_calibration/configuration_tab.h"
-#include "atom_rviz_calibration/initial_estimate_tab.h"
-#include "atom_rviz_calibration/progress_charts.h"
+#include "atom_rviz_calibration/common/dataset_summary.h"
+#include "atom_rviz_calibration/common/tool_client.h"
+#include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
+#include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
+#include "panel_fakes.h"
 #include "panel_test_utils.h"
 
 using namespace atom_rviz_calibration;
 using namespace panel_test;
 using visualization_msgs::InteractiveMarkerFeedback;
-using visualization_msgs::InteractiveMarkerUpdate;
 
-namespace
+namespace panel_test
 {
 std::string g_fake_config_tool, g_fake_calibrate, g_demo_config, g_results_dir;
-
-ConfigSummary demoSummary()
-{
-  ConfigSummary s;
-  s.path = "/tmp/fake/config.yml";
-  s.anchored_sensor = "world_camera";
-  s.sensors = { { "hand_camera", "rgb", "hand_camera_optical_frame", "ee_link", "hand_camera_link" },
-                { "world_camera", "rgb", "world_camera_optical_frame", "tripod_right_support", "world_camera_link" },
-                { "lidar3d", "lidar3d", "lidar3d", "tripod_left_support", "lidar3d_base_link" },
-                { "lidar2d", "lidar2d", "lidar2d", "base_link", "lidar2d_link" } };
-  s.patterns = QStringList{ "pattern_1" };
-  return s;
-}
-
-template <class T>
-T* child(QWidget* w, const char* name)
-{
-  T* c = w->findChild<T*>(name);
-  EXPECT_NE(c, nullptr) << "no widget " << name;
-  return c;
-}
-
-QString statusOf(QWidget* tab)
-{
-  return tab->findChild<QLabel*>("statusLabel")->text();
-}
-
-// ------------------------------------------------------------------ fake set_initial_estimate
-class FakeInitialEstimate
-{
-public:
-  explicit FakeInitialEstimate(const std::vector<std::string>& sensors)
-  {
-    ros::NodeHandle nh;
-    update_pub_ = nh.advertise<InteractiveMarkerUpdate>("/set_initial_estimate/update", 10);
-    for (const std::string& s : sensors)
-    {
-      servers_.push_back(nh.advertiseService<GetSensorInteractiveMarker::Request, GetSensorInteractiveMarker::Response>(
-          "/set_initial_estimate/" + s + "/get_sensor_interactive_marker",
-          [s](GetSensorInteractiveMarker::Request&, GetSensorInteractiveMarker::Response& res) {
-            res.visible = s != "lidar3d";
-            res.scale = s == "lidar3d" ? 2.0f : 0.5f;
-            return true;
-          }));
-      servers_.push_back(nh.advertiseService<SetSensorInteractiveMarker::Request, SetSensorInteractiveMarker::Response>(
-          "/set_initial_estimate/" + s + "/set_sensor_interactive_marker",
-          [this, s](SetSensorInteractiveMarker::Request& req, SetSensorInteractiveMarker::Response& res) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            set_calls_.push_back({ s, req });
-            res.success = true;
-            res.message = "ok";
-            return true;
-          }));
-    }
-  }
-  void publishPose(const std::string& name, const std::string& frame, double x, double y, double z, double yaw)
-  {
-    InteractiveMarkerUpdate u;
-    u.server_id = "/set_initial_estimate";
-    u.type = InteractiveMarkerUpdate::UPDATE;
-    visualization_msgs::InteractiveMarkerPose p;
-    p.name = name;
-    p.header.frame_id = frame;
-    p.pose.position.x = x;
-    p.pose.position.y = y;
-    p.pose.position.z = z;
-    p.pose.orientation.z = std::sin(yaw / 2);
-    p.pose.orientation.w = std::cos(yaw / 2);
-    u.poses.push_back(p);
-    update_pub_.publish(u);
-  }
-  bool connected() const { return update_pub_.getNumSubscribers() > 0; }
-  std::vector<std::pair<std::string, SetSensorInteractiveMarker::Request>> setCalls()
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return set_calls_;
-  }
-
-private:
-  ros::Publisher update_pub_;
-  std::vector<ros::ServiceServer> servers_;
-  std::mutex mutex_;
-  std::vector<std::pair<std::string, SetSensorInteractiveMarker::Request>> set_calls_;
-};
-
-// ------------------------------------------------------------------ fake collect_data
-std::string datasetJson(int collections, bool realistic)
-{
-  std::string out = R"({"_metadata": {"version": "3.0", "dataset_file": "/data/fake/dataset.json"}, "collections": {)";
-  for (int c = 0; c < collections; ++c)
-  {
-    char name[16];
-    std::snprintf(name, sizeof(name), "%03d", c);
-    out += std::string(c ? "," : "") + "\"" + name + "\": {\"labels\": {\"pattern_1\": {";
-    out += "\"hand_camera\": {\"detected\": true, \"idxs\": [";
-    const int corners = realistic ? 80 : 2;
-    for (int i = 0; i < corners; ++i)
-      out += std::string(i ? "," : "") + "{\"id\": " + std::to_string(i) + ", \"x\": 312.25, \"y\": 201.5}";
-    out += "]}, \"lidar3d\": {\"detected\": " + std::string(c % 3 ? "true" : "false") + ", \"idxs\": [";
-    const int points = c % 3 ? (realistic ? 700 : 5) : 0;
-    for (int i = 0; i < points; ++i)
-      out += std::string(i ? "," : "") + std::to_string(1000 + i);
-    out += "], \"idxs_limit_points\": []}}}";
-    if (realistic)
-    {
-      out += ", \"transforms\": {";
-      for (int t = 0; t < 35; ++t)
-        out += std::string(t ? "," : "") + "\"a" + std::to_string(t) +
-               "-b\": {\"trans\": [0.1, 0.2, 0.3], \"quat\": [0, 0, 0, 1], \"parent\": \"a\", \"child\": \"b\"}";
-      out += "}";
-    }
-    out += "}";
-  }
-  return out + "}}";
-}
-
-class FakeCollectData
-{
-public:
-  FakeCollectData(int collections, bool realistic) : collections_(collections), realistic_(realistic)
-  {
-    ros::NodeHandle nh;
-    marker_pub_ = nh.advertise<InteractiveMarkerUpdate>("/data_labeler/update", 10);
-    servers_.push_back(nh.advertiseService<SaveCollection::Request, SaveCollection::Response>(
-        "/collect_data/save_collection", [this](SaveCollection::Request&, SaveCollection::Response& res) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          ++save_calls_;
-          res.success = save_succeeds_;
-          res.message = save_succeeds_ ? "Saved collection " + std::to_string(collections_) :
-                                         "Not saved: lidar3d has no message within 0.5 s of hand_camera";
-          if (save_succeeds_)
-          {
-            ++collections_;
-            json_.clear();
-          }
-          return true;
-        }));
-    servers_.push_back(nh.advertiseService<DeleteCollection::Request, DeleteCollection::Response>(
-        "/collect_data/delete_collection", [this](DeleteCollection::Request& req, DeleteCollection::Response& res) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          deleted_.push_back(req.collection_name);
-          res.success = true;
-          res.message = "Deleted collection " + req.collection_name;
-          return true;
-        }));
-    servers_.push_back(nh.advertiseService<GetDataset::Request, GetDataset::Response>(
-        "/collect_data/get_dataset", [this](GetDataset::Request&, GetDataset::Response& res) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          ++get_calls_;
-          if (json_.empty())
-            json_ = datasetJson(collections_, realistic_);
-          res.success = true;
-          res.dataset_json = json_;
-          return true;
-        }));
-  }
-  void setSaveSucceeds(bool ok)
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    save_succeeds_ = ok;
-  }
-  int saveCalls()
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return save_calls_;
-  }
-  int getCalls()
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return get_calls_;
-  }
-  std::vector<std::string> deleted()
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return deleted_;
-  }
-  size_t datasetBytes()
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return datasetJson(collections_, realistic_).size();
-  }
-  void publishSeed(const std::string& name, const std::string& frame, double x, double y, double z)
-  {
-    InteractiveMarkerUpdate u;
-    u.type = InteractiveMarkerUpdate::UPDATE;
-    visualization_msgs::InteractiveMarkerPose p;
-    p.name = name;
-    p.header.frame_id = frame;
-    p.pose.position.x = x;
-    p.pose.position.y = y;
-    p.pose.position.z = z;
-    p.pose.orientation.w = 1;
-    u.poses.push_back(p);
-    marker_pub_.publish(u);
-  }
-  bool markerConnected() const { return marker_pub_.getNumSubscribers() > 0; }
-
-private:
-  int collections_;
-  bool realistic_;
-  ros::Publisher marker_pub_;
-  std::vector<ros::ServiceServer> servers_;
-  std::mutex mutex_;
-  bool save_succeeds_ = true;
-  int save_calls_ = 0, get_calls_ = 0;
-  std::vector<std::string> deleted_;
-  std::string json_;
-};
-
-}  // namespace
+}  // namespace panel_test
 
 // ================================================================== Initial Estimate
 
@@ -288,7 +66,7 @@ TEST(InitialEstimateTab, WithoutBackEndButtonsAreDisabledAndStatusNamesTheNode)
   EXPECT_TRUE(status.contains("roslaunch atom_rviz_calibration set_initial_estimate.launch")) << status.toStdString();
 }
 
-TEST(InitialEstimateTab, NudgesFollowTheMarkerAndMenuButtonsPublishMenuSelect)
+TEST(InitialEstimateTab, NudgesFollowTheMarkerAndButtonsCallTheTriggerServices)
 {
   FakeInitialEstimate fake({ "hand_camera", "lidar3d", "lidar2d" });
   Recorder<InteractiveMarkerFeedback> feedback("/set_initial_estimate/feedback");
@@ -359,29 +137,30 @@ TEST(InitialEstimateTab, NudgesFollowTheMarkerAndMenuButtonsPublishMenuSelect)
   pump(100);
   EXPECT_EQ(feedback.count(), before) << "following the marker must not publish feedback";
 
-  // Buttons: MENU_SELECT on "menu" 1 / 2 and on "<sensor>_menu" 1.
-  QTest::mouseClick(child<QPushButton>(&tab, "savePoseButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return feedback.count() == before + 1; }));
-  EXPECT_EQ(feedback.last().event_type, InteractiveMarkerFeedback::MENU_SELECT);
-  EXPECT_EQ(feedback.last().marker_name, "menu");
-  EXPECT_EQ(feedback.last().menu_entry_id, 1u);
-  // The node's answer on its latched status topic reaches the tab's status line.
-  ros::NodeHandle status_nh;
-  ros::Publisher status_pub = status_nh.advertise<std_msgs::String>("/set_initial_estimate/status", 1, true);
-  std_msgs::String answer;
-  answer.data = "saved the initial estimate to /tmp/fake_initial_estimate.urdf";
-  status_pub.publish(answer);
+  // Buttons: the Trigger services, their answer in the status line; no menu click is emulated.
+  auto* save = child<QPushButton>(&tab, "savePoseButton");
+  QTest::mouseClick(save, Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("/tmp/fake_initial_estimate.urdf"); }))
       << "status line: " << statusOf(&tab).toStdString();
+  EXPECT_EQ(fake.triggerCalls(), std::vector<std::string>{ "/set_initial_estimate/save_poses" });
+  EXPECT_TRUE(child<QLabel>(&tab, "statusLabel")->styleSheet().isEmpty()) << "a success is not shown in red";
+  ASSERT_TRUE(waitFor([&]() { return save->isEnabled(); }));
   QTest::mouseClick(child<QPushButton>(&tab, "resetAllButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return feedback.count() == before + 2; }));
-  EXPECT_EQ(feedback.last().marker_name, "menu");
-  EXPECT_EQ(feedback.last().menu_entry_id, 2u);
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("reset every sensor"); })) << statusOf(&tab).toStdString();
+  ASSERT_TRUE(waitFor([&]() { return save->isEnabled(); }));
   QTest::mouseClick(child<QPushButton>(&tab, "resetPoseButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return feedback.count() == before + 3; }));
-  EXPECT_EQ(feedback.last().event_type, InteractiveMarkerFeedback::MENU_SELECT);
-  EXPECT_EQ(feedback.last().marker_name, "hand_camera_menu");
-  EXPECT_EQ(feedback.last().menu_entry_id, 1u);
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("reset hand_camera"); })) << statusOf(&tab).toStdString();
+  EXPECT_EQ(fake.triggerCalls().back(), "/set_initial_estimate/hand_camera/reset_pose");
+  // A refusal is shown with the node's reason, in red.
+  fake.setTriggersSucceed(false);
+  ASSERT_TRUE(waitFor([&]() { return save->isEnabled(); }));
+  QTest::mouseClick(save, Qt::LeftButton);
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("not writable"); })) << statusOf(&tab).toStdString();
+  EXPECT_TRUE(statusOf(&tab).contains("set_initial_estimate refused")) << statusOf(&tab).toStdString();
+  EXPECT_FALSE(child<QLabel>(&tab, "statusLabel")->styleSheet().isEmpty());
+  EXPECT_EQ(fake.triggerCalls().size(), 4u);
+  pump(100);
+  EXPECT_EQ(feedback.count(), before) << "Save / Reset publish no marker feedback";
 
   // Show/Hide and Scale call the set service with both values.
   child<QCheckBox>(&tab, "show_lidar2d")->setChecked(false);
@@ -645,6 +424,44 @@ TEST_F(ConfigurationTabTest, LoadByPackageFillsTheFieldsAndTellsTheOtherTabs)
   EXPECT_TRUE(child<QListWidget>(&tab_, "problemsList")->isHidden());
 }
 
+namespace
+{
+QStringList comboItems(QComboBox* combo)
+{
+  QStringList items;
+  for (int i = 0; i < combo->count(); ++i)
+    items << combo->itemText(i);
+  return items;
+}
+}  // namespace
+
+TEST_F(ConfigurationTabTest, ComboListsComeFromConfigToolSchema)
+{
+  ASSERT_TRUE(waitFor([&]() { return tab_.schemaDone(); }, 8000));
+  EXPECT_EQ(comboItems(child<QComboBox>(&tab_, "modalityCombo")), (QStringList{ "rgb", "depth", "lidar3d", "lidar2d" }));
+  EXPECT_EQ(comboItems(child<QComboBox>(&tab_, "patternTypeCombo")), (QStringList{ "chessboard", "charuco" }));
+  const QStringList dictionaries = comboItems(child<QComboBox>(&tab_, "dictionaryCombo"));
+  EXPECT_EQ(dictionaries.size(), 6) << dictionaries.join(' ').toStdString();  // the fake's list, nothing built in
+  EXPECT_TRUE(dictionaries.contains("DICT_APRILTAG_36h11"));
+  tab_.loadPath(config_path_);
+  ASSERT_TRUE(waitFor([&]() { return !tab_.configPath().isEmpty() && idle(); }, 8000));
+  EXPECT_EQ(child<QComboBox>(&tab_, "dictionaryCombo")->currentText(), "DICT_5X5_100");
+  EXPECT_EQ(child<QComboBox>(&tab_, "patternTypeCombo")->currentText(), "charuco");
+  EXPECT_EQ(comboItems(child<QComboBox>(&tab_, "dictionaryCombo")).size(), 6) << "the file's value is one of them";
+}
+
+TEST_F(ConfigurationTabTest, SchemaFailureIsSaidAndTheFileStillLoads)
+{
+  qputenv("FAKE_CONFIG_SCHEMA", "fail");
+  ASSERT_TRUE(waitFor([&]() { return tab_.schemaDone(); }, 8000));
+  qunsetenv("FAKE_CONFIG_SCHEMA");
+  EXPECT_TRUE(statusOf(&tab_).contains("schema failed")) << statusOf(&tab_).toStdString();
+  EXPECT_TRUE(statusOf(&tab_).contains("fake failure")) << statusOf(&tab_).toStdString();
+  tab_.loadPath(config_path_);
+  ASSERT_TRUE(waitFor([&]() { return !tab_.configPath().isEmpty() && idle(); }, 8000));
+  EXPECT_EQ(child<QComboBox>(&tab_, "dictionaryCombo")->currentText(), "DICT_5X5_100") << "the file's value is shown";
+}
+
 TEST_F(ConfigurationTabTest, MissingPackageAndMissingFileGiveClearMessages)
 {
   child<QLineEdit>(&tab_, "packageEdit")->setText("nope_calibration");
@@ -751,138 +568,6 @@ TEST(ConfigurationTabRealCore, RealConfigToolLoadsTheDemoConfigAndRefusesAnInval
   EXPECT_EQ(original.readAll(), before) << "an invalid edit must leave the file untouched";
 }
 
-// ================================================================== Calibration
-
-TEST(CalibrationTab, CommandLineBuildsFromTheTable)
-{
-  CalibrationTab tab;
-  tab.setConfig(demoSummary());
-  child<QLineEdit>(&tab, "jsonEdit")->setText("/data/fake/dataset.json");
-  auto* table = child<QTableWidget>(&tab, "argsTable");
-  for (int r = 0; r < table->rowCount(); ++r)
-    if (table->item(r, 0)->data(Qt::UserRole).toString() == "-v")
-      table->item(r, 0)->setCheckState(Qt::Checked);
-  child<QSpinBox>(&tab, "srSpin")->setValue(4);  // editing a value ticks its argument
-  child<QSpinBox>(&tab, "csfMaxSpin")->setValue(5);
-  child<QSpinBox>(&tab, "csfMinSpin")->setValue(2);
-  for (QAction* a : child<QToolButton>(&tab, "ssfButton")->menu()->actions())
-    if (a->text() == "world_camera" || a->text() == "lidar2d")
-      a->setChecked(false);
-  const QStringList args = tab.arguments();
-  const QStringList expected{ "-json", "/data/fake/dataset.json", "-v", "-sr", "4", "-ssf", "hand_camera,lidar3d",
-                              "-csf", "2-5", "-rf", tab.resultsFile() };
-  EXPECT_EQ(args, expected) << args.join(' ').toStdString();
-  const QString shown = child<QPlainTextEdit>(&tab, "commandEdit")->toPlainText();
-  EXPECT_TRUE(shown.startsWith("rosrun atom_rviz_calibration calibrate -json /data/fake/dataset.json -v -sr 4"))
-      << shown.toStdString();
-  EXPECT_TRUE(shown.contains("-ssf \"hand_camera,lidar3d\" -csf \"2-5\"")) << shown.toStdString();
-  // Help lists one line per argument.
-  auto box = answerNextMessageBox(QMessageBox::Ok);
-  QTest::mouseClick(child<QPushButton>(&tab, "helpButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return box->seen; }));
-  EXPECT_EQ(box->text.count("<tr>"), calibrateFlagHelp().size());
-}
-
-TEST(CalibrationTab, DatasetFromCollectDataPrefillsJsonAndRange)
-{
-  CalibrationTab tab;
-  tab.setDataset({ "000", "001", "007" }, "/data/fake/dataset.json");
-  EXPECT_EQ(child<QLineEdit>(&tab, "jsonEdit")->text(), "/data/fake/dataset.json");
-  EXPECT_EQ(child<QSpinBox>(&tab, "csfMinSpin")->value(), 0);
-  EXPECT_EQ(child<QSpinBox>(&tab, "csfMaxSpin")->value(), 7);
-  EXPECT_FALSE(tab.arguments().contains("-csf")) << "pre-filling the range does not enable it";
-  // A path the user typed is not overwritten.
-  child<QLineEdit>(&tab, "jsonEdit")->setText("/mine.json");
-  tab.setDataset({ "000" }, "/data/other/dataset.json");
-  EXPECT_EQ(child<QLineEdit>(&tab, "jsonEdit")->text(), "/mine.json");
-}
-
-TEST(CalibrationTab, RunPlotsProgressAndShowsResults)
-{
-  ros::NodeHandle nh;
-  ros::Publisher progress = nh.advertise<OptimizationProgress>("/calibrate/progress", 10, true);
-  CalibrationTab tab;
-  tab.initializeRos();
-  tab.setCalibrateCommand(QString::fromStdString(g_fake_calibrate), {});
-  child<QLineEdit>(&tab, "jsonEdit")->setText("/data/fake/dataset.json");
-  ASSERT_TRUE(waitFor([&]() { return progress.getNumSubscribers() > 0; }));
-
-  for (uint32_t i = 0; i < 4; ++i)
-  {
-    OptimizationProgress m;
-    m.iteration = i;
-    m.total_error = 1000.0 / (1 + i * i);
-    m.sensor_names = { "hand_camera", "lidar3d" };
-    m.sensor_rms = { 5.0 / (1 + i), 0.05 / (1 + i) };
-    m.sensor_units = { "px", "m" };
-    m.status = i == 0 ? "starting" : "running";
-    progress.publish(m);
-    ros::WallDuration(0.02).sleep();
-  }
-  ASSERT_TRUE(waitFor([&]() { return tab.charts()->pointCount() == 4; })) << tab.charts()->pointCount();
-  EXPECT_EQ(tab.charts()->sensorSeriesCount(), 2);
-
-  QTest::mouseClick(child<QPushButton>(&tab, "calibrateButton"), Qt::LeftButton);
-  EXPECT_TRUE(tab.running());
-  EXPECT_FALSE(child<QPushButton>(&tab, "calibrateButton")->isEnabled());
-  EXPECT_TRUE(child<QPushButton>(&tab, "stopButton")->isEnabled());
-  ASSERT_TRUE(waitFor([&]() { return !tab.running(); }, 10000));
-  EXPECT_TRUE(child<QLabel>(&tab, "runStatusLabel")->text().contains("finished"))
-      << child<QLabel>(&tab, "runStatusLabel")->text().toStdString();
-  EXPECT_TRUE(child<QPlainTextEdit>(&tab, "outputEdit")->toPlainText().contains("fake calibrate args: -json"));
-  auto* results = child<QTableWidget>(&tab, "resultsTable");
-  ASSERT_EQ(results->rowCount(), 2);
-  EXPECT_EQ(results->item(0, 0)->text(), "hand_camera (rgb)");
-  EXPECT_EQ(results->item(0, 1)->text(), "0.412 px");
-  EXPECT_EQ(results->item(0, 2)->text(), "0.31 / 0.012");
-  EXPECT_EQ(results->item(1, 1)->text(), "10.20 mm");
-  EXPECT_EQ(results->item(1, 3)->text(), "–");
-  EXPECT_TRUE(child<QLabel>(&tab, "resultsSummaryLabel")->text().contains("converged"));
-}
-
-TEST(CalibrationTab, StopTerminatesTheRun)
-{
-  qputenv("FAKE_CALIBRATE_SLEEP", "30");
-  CalibrationTab tab;
-  tab.setCalibrateCommand(QString::fromStdString(g_fake_calibrate), {});
-  child<QLineEdit>(&tab, "jsonEdit")->setText("/data/fake/dataset.json");
-  QTest::mouseClick(child<QPushButton>(&tab, "calibrateButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return child<QPlainTextEdit>(&tab, "outputEdit")->toPlainText().contains("fake calibrate args"); }, 8000));
-  QElapsedTimer clock;
-  clock.start();
-  QTest::mouseClick(child<QPushButton>(&tab, "stopButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return !tab.running(); }, 6000));
-  EXPECT_LT(clock.elapsed(), 5000);
-  EXPECT_TRUE(child<QLabel>(&tab, "runStatusLabel")->text().contains("Stopped"));
-  EXPECT_EQ(child<QTableWidget>(&tab, "resultsTable")->rowCount(), 0);
-  qunsetenv("FAKE_CALIBRATE_SLEEP");
-}
-
-// ================================================================== the panel shell
-
-TEST(CalibrationPanel, SavesAndRestoresItsStateInTheRvizConfig)
-{
-  rviz::Config config;
-  {
-    CalibrationPanel panel;
-    panel.onInitialize();
-    QSignalSpy changed(&panel, &rviz::Panel::configChanged);
-    panel.setCurrentTab(3);
-    EXPECT_GE(changed.count(), 1);
-    panel.findChild<QLineEdit*>("packageEdit")->setText("fake_calibration");
-    panel.calibrationTab()->findChild<QLineEdit*>("jsonEdit")->setText("/data/fake/dataset.json");
-    panel.calibrationTab()->findChild<QSpinBox*>("ssSpin")->setValue(17);
-    panel.save(config);
-  }
-  CalibrationPanel restored;
-  restored.onInitialize();
-  restored.load(config);
-  EXPECT_EQ(restored.currentTab(), 3);
-  EXPECT_EQ(restored.findChild<QLineEdit*>("packageEdit")->text(), "fake_calibration");
-  const QStringList args = restored.calibrationTab()->arguments();
-  EXPECT_EQ(args.mid(0, 4), (QStringList{ "-json", "/data/fake/dataset.json", "-ss", "17" }));
-}
-
 int main(int argc, char** argv)
 {
   qputenv("QT_QPA_PLATFORM", "offscreen");
@@ -892,6 +577,8 @@ int main(int argc, char** argv)
   pnh.getParam("fake_config_tool", g_fake_config_tool);
   pnh.getParam("fake_calibrate", g_fake_calibrate);
   pnh.getParam("demo_config", g_demo_config);
+  // Every Calibration tab reads its flags from (and runs) the fake calibrate unless a test says otherwise.
+  qputenv("ATOM_CALIBRATE", QByteArray::fromStdString(g_fake_calibrate));
   if (!pnh.getParam("results_dir", g_results_dir))
   {
     const char* ros_home = std::getenv("ROS_HOME");
@@ -907,3 +594,4 @@ int main(int argc, char** argv)
   ros::shutdown();
   return rc;
 }
+

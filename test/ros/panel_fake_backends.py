@@ -6,6 +6,7 @@ import json
 import math
 
 import rospy
+from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerPose, InteractiveMarkerUpdate
 
 from atom_rviz_calibration.msg import OptimizationProgress
@@ -50,6 +51,12 @@ def main():
         servers.append(rospy.Service("/set_initial_estimate/%s/set_sensor_interactive_marker" % s,
                                      SetSensorInteractiveMarker,
                                      lambda req: SetSensorInteractiveMarkerResponse(True, "ok")))
+        servers.append(rospy.Service("/set_initial_estimate/%s/reset_pose" % s, Trigger,
+                                     lambda req, s=s: TriggerResponse(True, "reset %s to its saved pose (fake)" % s)))
+    servers.append(rospy.Service("/set_initial_estimate/save_poses", Trigger,
+                                 lambda req: TriggerResponse(False, "fake back end: nothing saved")))
+    servers.append(rospy.Service("/set_initial_estimate/reset_all_poses", Trigger,
+                                 lambda req: TriggerResponse(True, "reset every sensor to its saved pose (fake)")))
     servers.append(rospy.Service("/collect_data/get_dataset", GetDataset, lambda req: GetDatasetResponse(True, dataset())))
     servers.append(rospy.Service("/collect_data/save_collection", SaveCollection,
                                  lambda req: SaveCollectionResponse(False, "fake back end: nothing to save")))

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Open RViz with the ATOM Calibration panel (under Xvfb when there is no DISPLAY), let the panel
-show each of its four tabs and save a screenshot of each, and check what RViz logged.
+"""Open RViz with the ATOM Calibration panel (under Xvfb when there is no DISPLAY) through the
+test program panel_screenshot_tour (RViz plus a tour that shows each of the panel's four tabs and
+saves a screenshot of each), and check what RViz logged.
 
 Parameters (private): rviz_config (template, @CONFIG_FILE@ replaced by demo_config), demo_config,
 results_dir (default $ROS_HOME/test_results/atom_rviz_calibration/panel_screenshots), timeout (s).
@@ -57,8 +58,8 @@ class PanelScreenshots(unittest.TestCase):
         cls.config_file.close()
         cls.log_path = os.path.join(cls.results, "rviz.log")
         cls.log = open(cls.log_path, "w")
-        cls.rviz = subprocess.Popen(["rviz", "-d", cls.config_file.name], env=env, stdout=cls.log,
-                                    stderr=subprocess.STDOUT)
+        cls.rviz = subprocess.Popen(["rosrun", "atom_rviz_calibration", "panel_screenshot_tour",
+                                     "-d", cls.config_file.name], env=env, stdout=cls.log, stderr=subprocess.STDOUT)
         deadline = time.time() + float(rospy.get_param("~timeout", 120))
         while time.time() < deadline and cls.rviz.poll() is None and "screenshot tour done" not in cls.text():
             time.sleep(0.5)

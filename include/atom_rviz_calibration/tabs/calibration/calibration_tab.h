@@ -25,9 +25,9 @@ class ResultsView;
 class RunControl;
 
 /**
- * @brief Calibration tab: the calibrate arguments (a table built from `calibrate
- * --describe-flags`), the run (a child process, no shell), its live progress and the per-sensor
- * results.
+ * @brief Calibration tab: the command line and the run (a child process, no shell) above four
+ * pages: the calibrate arguments (a table built from `calibrate --describe-flags`), the live
+ * progress plots, calibrate's output and the per-sensor results.
  */
 class CalibrationTab : public QWidget
 {

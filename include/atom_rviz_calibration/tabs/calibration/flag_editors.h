@@ -47,8 +47,10 @@ public:
   const FlagValue& spec() const { return spec_; }
 
 Q_SIGNALS:
-  /** @brief The user changed the value. */
+  /** @brief The user changed the value (which turns its flag on). */
   void edited();
+  /** @brief The value changed some other way (e.g. a file dialog or a test wrote it). */
+  void changed();
 
 protected:
   explicit ValueEditor(const FlagValue& spec) : spec_(spec) {}

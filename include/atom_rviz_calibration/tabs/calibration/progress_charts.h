@@ -38,6 +38,12 @@ public:
   void addIteration(int iteration, double total_error, const QStringList& names, const QVector<double>& rms,
                     const QStringList& units);
 
+  /**
+   * @brief A modest preferred size: a chart view would ask for its scene's size (up to two
+   * thirds of the screen), which would widen RViz's panel dock when the plots first show.
+   */
+  QSize sizeHint() const override { return QSize(320, 300); }
+
   /** @brief Number of points in the total-error series (tests). */
   int pointCount() const;
   /** @brief Number of per-sensor series (tests). */

@@ -12,7 +12,9 @@ namespace atom_rviz_calibration
 {
 namespace
 {
-constexpr int kRowHeight = 26;
+constexpr int kRowHeight = 24;
+constexpr int kGroupRowHeight = 19;
+constexpr int kMaxLabelWidth = 232;  // longer labels are elided (the tooltip has them in full)
 
 QWidget* editorsCell(const QVector<ValueEditor*>& editors)
 {
@@ -36,7 +38,9 @@ QWidget* editorsCell(const QVector<ValueEditor*>& editors)
 
 ArgumentTable::ArgumentTable(QTableWidget* table, QObject* parent) : QObject(parent), table_(table)
 {
-  table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Interactive);
+  table_->setTextElideMode(Qt::ElideRight);
+  table_->setWordWrap(false);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->setDefaultSectionSize(kRowHeight);
   connect(table_, &QTableWidget::itemChanged, this, [this](QTableWidgetItem* item) {
@@ -82,6 +86,8 @@ void ArgumentTable::setFlags(const FlagSet& flags)
       addFlagRow(f);
     }
   }
+  table_->resizeColumnToContents(0);
+  table_->setColumnWidth(0, std::min(table_->columnWidth(0), kMaxLabelWidth));
   ready_ = true;
   const FlagStates pending = pending_;
   pending_.clear();
@@ -104,6 +110,7 @@ void ArgumentTable::addGroupRow(const QString& title)
   item->setBackground(table_->palette().color(QPalette::Button));
   table_->setItem(r, 0, item);
   table_->setSpan(r, 0, 1, 2);
+  table_->setRowHeight(r, kGroupRowHeight);
 }
 
 void ArgumentTable::addFlagRow(const Flag& f)
@@ -144,6 +151,10 @@ void ArgumentTable::addFlagRow(const Flag& f)
       e->widget()->setToolTip(tip);
       const QString dest = f.dest;
       connect(e, &ValueEditor::edited, this, [this, dest]() { onEdited(dest); });
+      connect(e, &ValueEditor::changed, this, [this]() {
+        if (!loading_)
+          Q_EMIT changed();
+      });
       row.editors << e;
     }
     table_->setCellWidget(row.row, 1, editorsCell(row.editors));

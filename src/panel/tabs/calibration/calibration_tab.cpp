@@ -23,8 +23,6 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   results_ = new ResultsView(ui_->resultTabs, ui_->chartsHost, ui_->resultsTable, ui_->resultsSummaryLabel, this);
   results_file_ = temp_dir_.isValid() ? temp_dir_.filePath("results.json") : QString();
 
-  ui_->splitter->setStretchFactor(0, 2);
-  ui_->splitter->setStretchFactor(1, 3);
   QFont mono = ui_->outputEdit->font();
   mono.setFamily("Monospace");
   mono.setStyleHint(QFont::TypeWriter);

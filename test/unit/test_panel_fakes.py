@@ -1,0 +1,101 @@
+"""The panel's Qt tests run against stand-ins for calibrate and config_tool (test/panel/): each
+stand-in must answer in the same JSON shape as the real program, so the tests built on it test
+what the panel really gets. A fake that drifts from the real output fails here."""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+REAL = {"calibrate": os.path.join(ROOT, "scripts", "calibrate"),
+        "config_tool": os.path.join(ROOT, "scripts", "config_tool")}
+FAKE = {"calibrate": os.path.join(ROOT, "test", "panel", "fake_calibrate"),
+        "config_tool": os.path.join(ROOT, "test", "panel", "fake_config_tool")}
+
+
+def run(path, *argv, **env):
+    environ = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p), **env)
+    proc = subprocess.run([sys.executable, path, *argv], capture_output=True, text=True, env=environ, timeout=60)
+    return proc
+
+
+def answer(path, *argv):
+    proc = run(path, *argv)
+    assert proc.returncode == 0, proc.stderr
+    assert len(proc.stdout.splitlines()) == 1, "expected one JSON line, got:\n" + proc.stdout[:500]
+    return json.loads(proc.stdout)
+
+
+def shape(value):
+    """The JSON type of a value, with the shape of each key of an object and of list items."""
+    if isinstance(value, dict):
+        return {k: shape(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return ["list"]
+    return type(value).__name__
+
+
+def test_fake_calibrate_describes_its_flags_like_the_real_one():
+    real = answer(REAL["calibrate"], "--describe-flags")
+    fake = answer(FAKE["calibrate"], "--describe-flags")
+    assert set(fake) == set(real)
+    assert (fake["program"], fake["format"], fake["groups"]) == (real["program"], real["format"], real["groups"])
+    real_flags = {f["dest"]: f for f in real["flags"]}
+    assert fake["flags"], "the fake describes no flags"
+    for flag in fake["flags"]:
+        assert flag["dest"] in real_flags, f"the fake has {flag['name']}, which calibrate no longer has"
+        mine, theirs = dict(flag), dict(real_flags[flag["dest"]])
+        assert isinstance(mine.pop("help"), str) and theirs.pop("help")
+        assert mine == theirs, f"{flag['name']}: the fake describes it differently from calibrate"
+    fake_order = [f["dest"] for f in fake["flags"]]
+    assert fake_order == [d for d in real_flags if d in fake_order], "the fake lists the flags in another order"
+
+
+def test_every_fake_flag_has_every_key_the_panel_reads():
+    fake = answer(FAKE["calibrate"], "--describe-flags")
+    real = answer(REAL["calibrate"], "--describe-flags")
+    flag_keys = set(real["flags"][0])
+    value_keys = {k for f in real["flags"] for v in f["values"] for k in v}
+    for flag in fake["flags"]:
+        assert set(flag) == flag_keys, flag["name"]
+        for value in flag["values"]:
+            assert set(value) == value_keys, flag["name"]
+
+
+def test_fake_calibrate_broken_descriptions_are_broken_as_advertised():
+    bad = run(FAKE["calibrate"], "--describe-flags", FAKE_CALIBRATE_FLAGS="bad-json")
+    assert bad.returncode == 0
+    try:
+        json.loads(bad.stdout)
+        raise AssertionError("bad-json printed valid JSON")
+    except json.JSONDecodeError:
+        pass
+    missing = json.loads(run(FAKE["calibrate"], "--describe-flags", FAKE_CALIBRATE_FLAGS="missing-key").stdout)
+    assert any("dest" not in f for f in missing["flags"])
+    crash = run(FAKE["calibrate"], "--describe-flags", FAKE_CALIBRATE_FLAGS="crash")
+    assert crash.returncode == 1 and crash.stdout == "" and crash.stderr
+
+
+def test_fake_config_tool_schema_has_the_real_shape_and_only_real_entries():
+    real = answer(REAL["config_tool"], "schema")
+    fake = answer(FAKE["config_tool"], "schema")
+    assert shape(fake) == shape(real)
+    assert real["ok"] is True and fake["ok"] is True
+    for key in ("modalities", "pattern_types", "dictionaries"):
+        assert fake[key] and all(isinstance(x, str) for x in fake[key]), key
+        assert set(fake[key]) <= set(real[key]), f"{key}: the fake offers {set(fake[key]) - set(real[key])}"
+    assert fake["modalities"] == real["modalities"] and fake["pattern_types"] == real["pattern_types"]
+
+
+def test_fake_config_tool_loads_a_config_with_keys_the_real_one_has():
+    demo = os.path.join(ROOT, "demo", "calibration", "config.yml")
+    real = answer(REAL["config_tool"], "load", demo)
+    fake = answer(FAKE["config_tool"], "load", "/tmp/fake_calibration/calibration/config.yml")
+    assert set(fake) == set(real)
+    assert set(fake["config"]) <= set(real["config"])  # the panel shows a part of the config
+    real_sensor = next(iter(real["config"]["sensors"].values()))
+    fake_sensor = next(iter(fake["config"]["sensors"].values()))
+    assert set(fake_sensor) <= set(real_sensor)
+    real_pattern = next(iter(real["config"]["calibration_patterns"].values()))
+    fake_pattern = next(iter(fake["config"]["calibration_patterns"].values()))
+    assert set(fake_pattern) <= set(real_pattern)
