@@ -5,7 +5,7 @@
 
 CONFIG gives the sensors and their atomic joints (``parent_link -> child_link``). Prints ONE JSON
 object: ``{"<sensor>": {"joint": NAME, "modality": M, "translation_mm": t, "rotation_deg": r}}``
-with ``atom_rviz_calibration.transforms.transform_error`` semantics (error of
+with ``atom_rviz_calibration.geometry.transform_error`` semantics (error of
 ``inv(T_reference) @ T_estimated``). Exit code 2 and ``{"error": MESSAGE}`` on any problem.
 """
 import json
@@ -13,8 +13,7 @@ import math
 import sys
 
 from atom_rviz_calibration.config import load_config
-from atom_rviz_calibration.transforms import transform_error
-from atom_rviz_calibration.urdf import Robot
+from atom_rviz_calibration.geometry import Robot, transform_error
 
 
 def compare(config_path, estimated_path, reference_path):
