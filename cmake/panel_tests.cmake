@@ -11,7 +11,8 @@ endif()
 # The tabs and the pieces they share, against recording servers and the fake programs: needs a
 # master, so test/ros/panel_tabs.test runs it (CMakeLists.txt registers every test/ros/*.test).
 catkin_add_executable_with_gtest(panel_tabs_test
-  test/panel/test_panel_tabs.cpp test/panel/test_panel_common.cpp test/panel/test_panel_calibration.cpp
+  test/panel/test_panel_tabs.cpp test/panel/test_panel_configuration.cpp test/panel/test_panel_common.cpp
+  test/panel/test_panel_calibration.cpp
   test/panel/panel_fakes.h test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
 if(TARGET panel_tabs_test)
   target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test)

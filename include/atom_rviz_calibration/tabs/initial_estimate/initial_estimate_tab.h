@@ -88,10 +88,6 @@ private:
     QDoubleSpinBox* scale = nullptr;
   };
 
-  static CallResult computeGetMarker(ServiceClients& clients, const std::string& service);
-  static CallResult computeSetMarker(ServiceClients& clients, const std::string& service, bool visible, float scale);
-  static CallResult computeTrigger(ServiceClients& clients, const std::string& service);
-
   void addRow(int r, const SensorInfo& s);
   void onAxisEdited();
   void onMarkerPose(const QString& name, bool first);

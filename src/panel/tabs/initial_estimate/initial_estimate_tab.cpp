@@ -8,27 +8,22 @@
 
 #include <cmath>
 
-#include <atom_rviz_calibration/GetSensorInteractiveMarker.h>
-#include <atom_rviz_calibration/SetSensorInteractiveMarker.h>
-#include <std_srvs/Trigger.h>
-
 #include "atom_rviz_calibration/common/marker_mirror.h"
 #include "atom_rviz_calibration/common/pose_math.h"
 #include "atom_rviz_calibration/common/slider_spin_box.h"
+#include "atom_rviz_calibration/tabs/initial_estimate/backend_calls.h"
 #include "ui_initial_estimate_tab.h"
 
 namespace atom_rviz_calibration
 {
+using namespace initial_estimate_calls;
+
 namespace
 {
 constexpr double kDeg = M_PI / 180.0;
 constexpr int kTriggerDeadlineMs = 10000;  // saving writes a URDF: allow more than a plain call
 const char* kNode = "set_initial_estimate";
 
-std::string serviceName(const QString& sensor, const char* what)
-{
-  return "/set_initial_estimate/" + sensor.toStdString() + "/" + what;
-}
 }  // namespace
 
 InitialEstimateTab::InitialEstimateTab(QWidget* parent)
@@ -233,18 +228,6 @@ void InitialEstimateTab::onMarkerPose(const QString& name, bool first)
 
 // ---------------------------------------------------------------- Save / Reset (Trigger services)
 
-CallResult InitialEstimateTab::computeTrigger(ServiceClients& clients, const std::string& service)
-{
-  std_srvs::Trigger srv;
-  CallResult r = clients.call(service, srv);
-  if (r.answered)
-  {
-    r.ok = srv.response.success;
-    r.message = QString::fromStdString(srv.response.message);
-  }
-  return r;
-}
-
 void InitialEstimateTab::callTrigger(const std::string& service, const QString& asking)
 {
   trigger_pending_ = true;
@@ -282,7 +265,7 @@ void InitialEstimateTab::onResetPoseClicked()
     setStatus("Select a sensor in the table first.", true);
     return;
   }
-  callTrigger(serviceName(selected_, "reset_pose"), QStringLiteral("Resetting %1 to its last saved pose…").arg(selected_));
+  callTrigger(sensorService(selected_, "reset_pose"), QStringLiteral("Resetting %1 to its last saved pose…").arg(selected_));
 }
 
 // ---------------------------------------------------------------- marker settings
@@ -299,33 +282,6 @@ void InitialEstimateTab::onAvailabilityChanged(bool available)
   updateEnabled();
 }
 
-CallResult InitialEstimateTab::computeGetMarker(ServiceClients& clients, const std::string& service)
-{
-  GetSensorInteractiveMarker srv;
-  CallResult r = clients.call(service, srv);
-  if (r.answered)
-  {
-    r.ok = true;
-    r.payload = QVariantList{ static_cast<bool>(srv.response.visible), static_cast<double>(srv.response.scale) };
-  }
-  return r;
-}
-
-CallResult InitialEstimateTab::computeSetMarker(ServiceClients& clients, const std::string& service, bool visible,
-                                                float scale)
-{
-  SetSensorInteractiveMarker srv;
-  srv.request.visible = visible;
-  srv.request.scale = scale;
-  CallResult r = clients.call(service, srv);
-  if (r.answered)
-  {
-    r.ok = srv.response.success;
-    r.message = QString::fromStdString(srv.response.message);
-  }
-  return r;
-}
-
 void InitialEstimateTab::fetchMarkerSettings()
 {
   for (auto it = rows_.begin(); it != rows_.end(); ++it)
@@ -333,7 +289,7 @@ void InitialEstimateTab::fetchMarkerSettings()
     if (it->anchored)
       continue;
     const QString sensor = it.key();
-    const std::string service = serviceName(sensor, "get_sensor_interactive_marker");
+    const std::string service = sensorService(sensor, "get_sensor_interactive_marker");
     backend_->call([service](ServiceClients& c) { return computeGetMarker(c, service); },
                    [this, sensor](const CallResult& r) {
                      if (!rows_.contains(sensor))
@@ -360,7 +316,7 @@ void InitialEstimateTab::onMarkerSettingChanged(const QString& sensor)
   const Row& row = rows_[sensor];
   const bool visible = row.show->isChecked();
   const float scale = static_cast<float>(row.scale->value());
-  const std::string service = serviceName(sensor, "set_sensor_interactive_marker");
+  const std::string service = sensorService(sensor, "set_sensor_interactive_marker");
   backend_->call([service, visible, scale](ServiceClients& c) { return computeSetMarker(c, service, visible, scale); },
                  [this, sensor](const CallResult& r) {
                    if (!r.ok)
