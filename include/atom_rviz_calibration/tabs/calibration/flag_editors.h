@@ -23,10 +23,10 @@ class ValueEditor : public QObject
   Q_OBJECT
 public:
   /**
-   * @brief A new editor for @p spec (whose default is @p default_value); its widgets are named
+   * @brief A new editor for @p desc (whose default is @p default_value); its widgets are named
    * after @p name ("arg_<dest>", with "_browse" / "_helper" for the buttons beside it).
    */
-  static ValueEditor* create(const FlagValue& spec, const QJsonValue& default_value, const QString& name);
+  static ValueEditor* create(const FlagValue& desc, const QJsonValue& default_value, const QString& name);
 
   /** @brief The widget to put in the table. */
   virtual QWidget* widget() const = 0;
@@ -44,7 +44,8 @@ public:
   /** @brief The value the dataset suggests (every collection, e.g. "0-7"), or "". */
   virtual QString datasetValue() const;
 
-  const FlagValue& spec() const { return spec_; }
+  /** @brief What calibrate says of this value (type, range, unit, …). */
+  const FlagValue& desc() const { return desc_; }
 
 Q_SIGNALS:
   /** @brief The user changed the value (which turns its flag on). */
@@ -53,14 +54,14 @@ Q_SIGNALS:
   void changed();
 
 protected:
-  explicit ValueEditor(const FlagValue& spec) : spec_(spec) {}
-  FlagValue spec_;
+  explicit ValueEditor(const FlagValue& desc) : desc_(desc) {}
+  FlagValue desc_;
 };
 
 /** @brief "-sr --sample_residuals" -> "Sample residuals": a row label from a flag's long name. */
 QString flagLabel(const Flag& flag);
 
-/** @brief Decimals a float editor shows for @p spec (enough for its bounds, default and suggestion). */
-int floatDecimals(const FlagValue& spec, const QJsonValue& default_value);
+/** @brief Decimals a float editor shows for @p desc (enough for its bounds, default and suggestion). */
+int floatDecimals(const FlagValue& desc, const QJsonValue& default_value);
 
 }  // namespace atom_rviz_calibration

@@ -14,7 +14,7 @@ QWidget* withButton(QWidget* main, QToolButton* button);
 class LineEditor : public ValueEditor
 {
 public:
-  LineEditor(const FlagValue& spec, const QString& name);
+  LineEditor(const FlagValue& desc, const QString& name);
   QWidget* widget() const override { return widget_; }
   QString text() const override;
   void setText(const QString& text) override;
@@ -28,12 +28,12 @@ private:
 };
 
 /** @brief The config's sensors as a check list in a drop-down menu; the value is "a,b". */
-ValueEditor* newSensorsEditor(const FlagValue& spec, const QString& name);
+ValueEditor* newSensorsEditor(const FlagValue& desc, const QString& name);
 
 /**
  * @brief A collection selection as calibrate's safe parser reads it ("0-9", "!7", "0-20 !3"),
  * with a helper menu filled from the dataset's collections; text that is no selection is marked.
  */
-ValueEditor* newCollectionsEditor(const FlagValue& spec, const QString& name);
+ValueEditor* newCollectionsEditor(const FlagValue& desc, const QString& name);
 
 }  // namespace atom_rviz_calibration

@@ -25,7 +25,7 @@ QWidget* editorsCell(const QVector<ValueEditor*>& editors)
   bool stretched = false;
   for (ValueEditor* e : editors)
   {
-    const QString type = e->spec().type;
+    const QString type = e->desc().type;
     const bool wide = type == "path" || type == "string" || type == "selection";
     lay->addWidget(e->widget(), wide ? 1 : 0);
     stretched = stretched || wide;

@@ -21,21 +21,21 @@ namespace
 {
 constexpr double kUnboundedFloat = 1e6;
 
-QString suffixOf(const FlagValue& spec)
+QString suffixOf(const FlagValue& desc)
 {
-  return spec.unit.isEmpty() ? QString() : QLatin1Char(' ') + spec.unit;
+  return desc.unit.isEmpty() ? QString() : QLatin1Char(' ') + desc.unit;
 }
 
 class IntEditor : public ValueEditor
 {
 public:
-  IntEditor(const FlagValue& spec, const QString& name) : ValueEditor(spec), spin_(new QSpinBox)
+  IntEditor(const FlagValue& desc, const QString& name) : ValueEditor(desc), spin_(new QSpinBox)
   {
     spin_->setObjectName(name);
-    const int lo = spec.has_min ? static_cast<int>(std::ceil(spec.min)) + (spec.min_exclusive ? 1 : 0) : -INT_MAX;
-    const int hi = spec.has_max ? static_cast<int>(std::floor(spec.max)) - (spec.max_exclusive ? 1 : 0) : INT_MAX;
+    const int lo = desc.has_min ? static_cast<int>(std::ceil(desc.min)) + (desc.min_exclusive ? 1 : 0) : -INT_MAX;
+    const int hi = desc.has_max ? static_cast<int>(std::floor(desc.max)) - (desc.max_exclusive ? 1 : 0) : INT_MAX;
     spin_->setRange(lo, hi);
-    spin_->setSuffix(suffixOf(spec));
+    spin_->setSuffix(suffixOf(desc));
     spin_->setKeyboardTracking(false);
     setParent(spin_);
     connect(spin_, QOverload<int>::of(&QSpinBox::valueChanged), this, &ValueEditor::edited);
@@ -61,17 +61,17 @@ private:
 class FloatEditor : public ValueEditor
 {
 public:
-  FloatEditor(const FlagValue& spec, const QJsonValue& default_value, const QString& name)
-    : ValueEditor(spec), spin_(new QDoubleSpinBox)
+  FloatEditor(const FlagValue& desc, const QJsonValue& default_value, const QString& name)
+    : ValueEditor(desc), spin_(new QDoubleSpinBox)
   {
     spin_->setObjectName(name);
-    const int decimals = floatDecimals(spec, default_value);
+    const int decimals = floatDecimals(desc, default_value);
     const double tick = std::pow(10.0, -decimals);
     spin_->setDecimals(decimals);
-    spin_->setRange(spec.has_min ? spec.min + (spec.min_exclusive ? tick : 0.0) : -kUnboundedFloat,
-                    spec.has_max ? spec.max - (spec.max_exclusive ? tick : 0.0) : kUnboundedFloat);
+    spin_->setRange(desc.has_min ? desc.min + (desc.min_exclusive ? tick : 0.0) : -kUnboundedFloat,
+                    desc.has_max ? desc.max - (desc.max_exclusive ? tick : 0.0) : kUnboundedFloat);
     spin_->setSingleStep(decimals >= 2 ? tick * 10 : 1.0);
-    spin_->setSuffix(suffixOf(spec));
+    spin_->setSuffix(suffixOf(desc));
     spin_->setKeyboardTracking(false);
     setParent(spin_);
     connect(spin_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, &ValueEditor::edited);
@@ -99,10 +99,10 @@ private:
 class ChoiceEditor : public ValueEditor
 {
 public:
-  ChoiceEditor(const FlagValue& spec, const QString& name) : ValueEditor(spec), combo_(new QComboBox)
+  ChoiceEditor(const FlagValue& desc, const QString& name) : ValueEditor(desc), combo_(new QComboBox)
   {
     combo_->setObjectName(name);
-    combo_->addItems(spec.choices);
+    combo_->addItems(desc.choices);
     setParent(combo_);
     connect(combo_, QOverload<int>::of(&QComboBox::activated), this, &ValueEditor::edited);
   }
@@ -115,7 +115,7 @@ public:
     if (i >= 0)
       combo_->setCurrentIndex(i);
   }
-  bool accepts(const QString& text) const override { return spec_.choices.contains(text.trimmed()); }
+  bool accepts(const QString& text) const override { return desc_.choices.contains(text.trimmed()); }
 
 private:
   QComboBox* combo_;
@@ -135,19 +135,19 @@ QWidget* withButton(QWidget* main, QToolButton* button)
   return w;
 }
 
-LineEditor::LineEditor(const FlagValue& spec, const QString& name) : ValueEditor(spec), edit_(new QLineEdit)
+LineEditor::LineEditor(const FlagValue& desc, const QString& name) : ValueEditor(desc), edit_(new QLineEdit)
 {
   edit_->setObjectName(name);
-  if (!spec.metavar.isEmpty())
-    edit_->setPlaceholderText(spec.metavar);
+  if (!desc.metavar.isEmpty())
+    edit_->setPlaceholderText(desc.metavar);
   connect(edit_, &QLineEdit::textEdited, this, &ValueEditor::edited);
   connect(edit_, &QLineEdit::textChanged, this, &ValueEditor::changed);
-  if (spec.type == "path")
+  if (desc.type == "path")
   {
     auto* browse = new QToolButton;
     browse->setObjectName(name + "_browse");
     browse->setText(QStringLiteral("…"));
-    browse->setToolTip(spec.path_mode == "save" ? "Choose where to write it" : "Choose the file");
+    browse->setToolTip(desc.path_mode == "save" ? "Choose where to write it" : "Choose the file");
     widget_ = withButton(edit_, browse);
     connect(browse, &QToolButton::clicked, this, &LineEditor::chooseFile);
   }
@@ -169,9 +169,9 @@ void LineEditor::setText(const QString& text)
 
 void LineEditor::chooseFile()
 {
-  const QString title = QStringLiteral("%1 for calibrate").arg(spec_.metavar.isEmpty() ? "File" : spec_.metavar);
-  const QString filter = spec_.file_filter.isEmpty() ? QStringLiteral("All files (*)") : spec_.file_filter;
-  const QString f = spec_.path_mode == "save" ? QFileDialog::getSaveFileName(widget_, title, edit_->text(), filter)
+  const QString title = QStringLiteral("%1 for calibrate").arg(desc_.metavar.isEmpty() ? "File" : desc_.metavar);
+  const QString filter = desc_.file_filter.isEmpty() ? QStringLiteral("All files (*)") : desc_.file_filter;
+  const QString f = desc_.path_mode == "save" ? QFileDialog::getSaveFileName(widget_, title, edit_->text(), filter)
                                               : QFileDialog::getOpenFileName(widget_, title, edit_->text(), filter);
   if (f.isEmpty())
     return;
@@ -197,19 +197,19 @@ QString ValueEditor::datasetValue() const
   return {};
 }
 
-ValueEditor* ValueEditor::create(const FlagValue& spec, const QJsonValue& default_value, const QString& name)
+ValueEditor* ValueEditor::create(const FlagValue& desc, const QJsonValue& default_value, const QString& name)
 {
-  if (spec.type == "int")
-    return new IntEditor(spec, name);
-  if (spec.type == "float")
-    return new FloatEditor(spec, default_value, name);
-  if (spec.type == "choice")
-    return new ChoiceEditor(spec, name);
-  if (spec.type == "selection" && spec.selects == "sensors")
-    return newSensorsEditor(spec, name);
-  if (spec.type == "selection" && spec.selects == "collections")
-    return newCollectionsEditor(spec, name);
-  return new LineEditor(spec, name);  // path (with its file dialog), string, anything else as text
+  if (desc.type == "int")
+    return new IntEditor(desc, name);
+  if (desc.type == "float")
+    return new FloatEditor(desc, default_value, name);
+  if (desc.type == "choice")
+    return new ChoiceEditor(desc, name);
+  if (desc.type == "selection" && desc.selects == "sensors")
+    return newSensorsEditor(desc, name);
+  if (desc.type == "selection" && desc.selects == "collections")
+    return newCollectionsEditor(desc, name);
+  return new LineEditor(desc, name);  // path (with its file dialog), string, anything else as text
 }
 
 QString flagLabel(const Flag& flag)
@@ -233,7 +233,7 @@ QString flagLabel(const Flag& flag)
   return words;
 }
 
-int floatDecimals(const FlagValue& spec, const QJsonValue& default_value)
+int floatDecimals(const FlagValue& desc, const QJsonValue& default_value)
 {
   int decimals = 2;
   auto need = [&decimals](const QJsonValue& v) {
@@ -248,13 +248,13 @@ int floatDecimals(const FlagValue& spec, const QJsonValue& default_value)
     }
     decimals = std::max(decimals, d);
   };
-  need(spec.suggested);
+  need(desc.suggested);
   need(default_value);
-  if (spec.has_min)
-    need(QJsonValue(spec.min));
-  if (spec.has_max)
-    need(QJsonValue(spec.max));
-  if (spec.unit == "m" || spec.unit == "rad")
+  if (desc.has_min)
+    need(QJsonValue(desc.min));
+  if (desc.has_max)
+    need(QJsonValue(desc.max));
+  if (desc.unit == "m" || desc.unit == "rad")
     decimals = std::max(decimals, 3);
   return std::min(decimals, 6);
 }

@@ -59,7 +59,7 @@ private:
 class SensorsEditor : public ValueEditor
 {
 public:
-  SensorsEditor(const FlagValue& spec, const QString& name) : ValueEditor(spec), button_(new ElidingButton), name_(name)
+  SensorsEditor(const FlagValue& desc, const QString& name) : ValueEditor(desc), button_(new ElidingButton), name_(name)
   {
     button_->setObjectName(name);
     button_->setPopupMode(QToolButton::InstantPopup);
@@ -140,7 +140,7 @@ private:
 class CollectionsEditor : public LineEditor
 {
 public:
-  CollectionsEditor(const FlagValue& spec, const QString& name) : LineEditor(spec, name), helper_(new QToolButton)
+  CollectionsEditor(const FlagValue& desc, const QString& name) : LineEditor(desc, name), helper_(new QToolButton)
   {
     edit_->setPlaceholderText("e.g. 0-9  or  0-20 !7");
     helper_->setObjectName(name + "_helper");
@@ -215,14 +215,14 @@ private:
 
 }  // namespace
 
-ValueEditor* newSensorsEditor(const FlagValue& spec, const QString& name)
+ValueEditor* newSensorsEditor(const FlagValue& desc, const QString& name)
 {
-  return new SensorsEditor(spec, name);
+  return new SensorsEditor(desc, name);
 }
 
-ValueEditor* newCollectionsEditor(const FlagValue& spec, const QString& name)
+ValueEditor* newCollectionsEditor(const FlagValue& desc, const QString& name)
 {
-  return new CollectionsEditor(spec, name);
+  return new CollectionsEditor(desc, name);
 }
 
 }  // namespace atom_rviz_calibration
