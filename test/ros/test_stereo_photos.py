@@ -243,7 +243,7 @@ class TestStereoPhotos(unittest.TestCase):
         self.assertGreaterEqual(len(seen), 5, "the readiness stopped with the clock")
         tic = time.monotonic()
         r = rospy.ServiceProxy("/collect_data/save_collection", SaveCollection)()
-        self.assertLess(time.monotonic() - tic, 6.0, r.message)  # bounded: new-message wait + labels + TF
+        self.assertLess(time.monotonic() - tic, 2.0, r.message)  # within the panel's 2 s: wait for news, TF
         self.assertTrue(r.success or r.message.startswith("not saved: "), r.message)
 
 

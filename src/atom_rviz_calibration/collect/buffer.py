@@ -4,13 +4,15 @@ Every received message becomes a :class:`Frame` (its stamp and the raw message);
 worker per sensor labels the newest one (older unlabelled frames are skipped when it falls
 behind, unless a save asked for them). Each sensor keeps at most ``max_frames`` frames spanning
 at most ``max_span`` seconds of stamps. :func:`match` picks the set of frames, one per sensor,
-with the smallest stamp spread. Waits are on the wall clock. Pure Python; never imports rospy.
+with the smallest stamp spread. Waits are on the wall clock. Pure Python (numpy); never imports rospy.
 """
 import bisect
 import collections
 import math
 import threading
 import time
+
+import numpy as np
 
 #: A message this many seconds older than its sensor's newest means time jumped back (a bag played
 #: with ``--loop``, a restarted simulator): every sensor's frames are dropped.
@@ -96,11 +98,14 @@ class FrameBuffer:
         return frame
 
     def wait_new(self, timeout):
-        """Wait (wall clock, at most ``timeout`` s) until every sensor that has frames has one more,
-        labelled: a save pressed now is judged on what the sensors see after the press. Returns
-        the sensors that had nothing new and labelled in time (a stopped bag runs into the bound)."""
-        deadline = time.monotonic() + timeout
+        """Wait until every sensor that has frames has one more, labelled: a save pressed now is
+        judged on what the sensors see after the press. The wait (wall clock) is at most twice the
+        slowest sensor's frame period (median stamp step) + 0.5 s, and at most ``timeout`` s.
+        Returns the sensors that had nothing new and labelled in time (a stopped bag runs into
+        the bound)."""
         with self.cond:
+            steps = [np.median(np.diff([f.stamp for f in q])) for q in self._frames.values() if len(q) > 2]
+            deadline = time.monotonic() + min(timeout, 2.0 * max(steps, default=timeout) + 0.5)
             start = {s: self._received[s] for s, q in self._frames.items() if q}
             while True:
                 late = []
