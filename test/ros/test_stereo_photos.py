@@ -183,6 +183,9 @@ class TestStereoPhotos(unittest.TestCase):
         self.assertLessEqual(abs(b - rb) * 1e3, 2 * sig_t)
         self.assertLessEqual(np.deg2rad(d_dir) * b * 1e3, 2 * sig_t)  # the direction's sideways shift
         self.assertLessEqual(d_r, 2 * sig_r)
+        # OpenCV's RMS is per point over both cameras; calibrate's "rms" is per coordinate
+        per_point = [res["sensors"][c].get("rms_per_point") or np.sqrt(2) * res["sensors"][c]["rms"] for c in CAMS.values()]
+        self.assertAlmostEqual(np.sqrt(np.mean(np.square(per_point))), ref_rms, delta=0.01 * ref_rms)
         return ref_rms
 
     def test_1_every_pair_is_saved_while_it_plays(self):
