@@ -1,6 +1,5 @@
 """Camera renderer + corner detector: rendered corners are found at their exact projections,
 and the ChArUco id mapping matches patterns.py."""
-import cv2
 import numpy as np
 import pytest
 
@@ -23,11 +22,10 @@ def _errors(result, uv):
 
 
 def test_opencv_charuco_ids_match_patterns_frame():
-    """OpenCV's corner i is patterns.py's corner i shifted by one square in x and y (y down)."""
+    """Every OpenCV corner maps to one patterns.py corner, and the drawn board's corners land there."""
     p = demo_pattern("charuco")
     board = charuco_board(p)
-    cv_corners = np.array(board.chessboardCorners)
-    np.testing.assert_allclose(cv_corners - [p.size, p.size, 0], p.corners, atol=1e-6)
+    assert sorted(board.corner_ids[board.corner_ids >= 0].tolist()) == list(range(p.n_corners))
     # and the drawn texture puts corner 0 where the mapping A says (detected in the flat texture)
     tex, A = board_texture(p, px_per_square=40)
     res = detect_corners(tex, p)
@@ -106,4 +104,3 @@ def test_noise_is_seeded_and_bad_images_rejected():
         detect_corners(np.zeros((4, 4, 4, 4), np.uint8), p)
     with pytest.raises(LabellingError, match="DICT_9X9"):
         aruco_dictionary("DICT_9X9_1")
-    assert cv2.__version__.startswith("4.")

@@ -10,7 +10,7 @@ distortion is supported (the ideal image is remapped). Pure Python; never import
 import cv2
 import numpy as np
 
-from ..collect.labelling import charuco_board
+from ..cvcompat import charuco_board_image
 from ..geometry import invert
 
 
@@ -27,7 +27,7 @@ def board_texture(pattern, px_per_square=120):
     ppm = sq / pattern.size
     sx, sy = pattern.nx + 1, pattern.ny + 1
     if pattern.type == "charuco":
-        squares = charuco_board(pattern).draw((sx * sq, sy * sq), marginSize=0, borderBits=1)
+        squares = charuco_board_image(pattern, sq)
     else:
         iy, ix = np.mgrid[0:sy * sq, 0:sx * sq] // sq
         squares = np.where((ix + iy) % 2 == 0, 0, 255).astype(np.uint8)  # square (0, 0) black

@@ -11,36 +11,17 @@ pattern frame, x along ``dimension.x``. Rejection rules:
   lies inside the image (corners closer to the image border than the window are dropped: their
   refinement is clipped and biased), else ``detected: False``.
 
-Pure Python (OpenCV 4.6's old aruco API); never imports rospy.
+The ArUco / ChArUco calls go through :mod:`atom_rviz_calibration.cvcompat` (every OpenCV version
+labels the same board alike). Pure Python; never imports rospy.
 """
 import cv2
 import numpy as np
 
+from ...cvcompat import aruco_dictionary, charuco_board, detect_charuco  # noqa: F401 (collect.labelling exports the first two)
 from ...errors import LabellingError
 
 MIN_CHARUCO_CORNERS = 6
 _SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
-
-
-def aruco_dictionary(name):
-    """The OpenCV predefined ArUco dictionary called ``name`` (e.g. ``"DICT_4X4_100"``)."""
-    key = str(name or "DICT_4X4_100").upper()
-    if not key.startswith("DICT_"):
-        key = "DICT_" + key
-    if not hasattr(cv2.aruco, key):
-        raise LabellingError(f"unknown ArUco dictionary {name!r}: expected one of cv2.aruco.DICT_*")
-    return cv2.aruco.Dictionary_get(getattr(cv2.aruco, key))
-
-
-def charuco_board(pattern):
-    """OpenCV's ChArUco board (old 4.6 API) for ``pattern``: (nx + 1) x (ny + 1) squares.
-
-    OpenCV's corner ``i`` sits at ``((i % nx + 1) * size, (i // nx + 1) * size)`` in its board frame
-    (y pointing down the drawn image), i.e. geometry.Pattern's frame shifted by one square: same ids.
-    """
-    return cv2.aruco.CharucoBoard_create(pattern.nx + 1, pattern.ny + 1, pattern.size,
-                                         float(pattern.inner_size or 0.75 * pattern.size),
-                                         aruco_dictionary(pattern.dictionary))
 
 
 def _grey(image):
@@ -134,22 +115,9 @@ def detect_corners(image, pattern, K=None, D=None):
         return _result(np.arange(nx * ny), pts)
     if pattern.type != "charuco":
         raise LabellingError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
-    board = charuco_board(pattern)
-    dictionary = aruco_dictionary(pattern.dictionary)
-    params = cv2.aruco.DetectorParameters_create()
-    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_NONE
-    corners, ids, _rej = cv2.aruco.detectMarkers(grey, dictionary, parameters=params)
-    if ids is None or len(ids) == 0:
+    ch_ids, ch_pts = detect_charuco(grey, pattern, K, D)
+    if len(ch_ids) < MIN_CHARUCO_CORNERS:
         return none
-    kw = {}
-    if K is not None:
-        kw = {"cameraMatrix": np.asarray(K, dtype=float),
-              "distCoeffs": np.asarray(D if D is not None else np.zeros(5), dtype=float)}
-    n, ch_pts, ch_ids = cv2.aruco.interpolateCornersCharuco(corners, ids, grey, board, minMarkers=1, **kw)
-    if ch_ids is None or n is None or n < MIN_CHARUCO_CORNERS:
-        return none
-    ch_ids = ch_ids.ravel().astype(int)
-    ch_pts = ch_pts.reshape(-1, 2)
     keep = (ch_ids >= 0) & (ch_ids < nx * ny)
     ch_ids, ch_pts = ch_ids[keep], ch_pts[keep]
     if len(ch_ids) < MIN_CHARUCO_CORNERS:
