@@ -17,3 +17,19 @@ for devel in glob.glob(os.path.join(ROOT, ".build", "ws", "devel", "lib", "pytho
                                     "atom_rviz_calibration")):
     if devel not in atom_rviz_calibration.__path__:
         atom_rviz_calibration.__path__.append(devel)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "ros: needs ROS 1 (rospy and the catkin workspace); skipped, with that "
+                                       "reason, under a Python without ROS (the compatibility matrix's venvs)")
+
+
+def pytest_collection_modifyitems(config, items):
+    import importlib.util
+    import pytest
+    if importlib.util.find_spec("rospy") is not None:
+        return
+    skip = pytest.mark.skip(reason="needs ROS 1 (rospy, the catkin workspace): this Python has no rospy")
+    for item in items:
+        if "ros" in item.keywords:
+            item.add_marker(skip)

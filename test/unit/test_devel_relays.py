@@ -6,6 +6,8 @@ import subprocess
 
 import pytest
 
+pytestmark = pytest.mark.ros  # the relays run under the workspace's ROS python
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RELAYS = os.path.join(ROOT, ".build", "ws", "devel", "lib", "atom_rviz_calibration")
 

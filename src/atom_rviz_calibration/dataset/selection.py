@@ -48,6 +48,11 @@ def describe_keys(keys):
     return ", ".join(runs)
 
 
+def _source(text, node):
+    """The part of ``text`` (as parsed, i.e. stripped) that ``node`` was parsed from."""
+    return ast.get_source_segment(text.strip(), node) or type(node).__name__
+
+
 def _sort_key(key):
     return (0, int(key), key) if str(key).isdigit() else (1, 0, str(key))
 
@@ -59,7 +64,7 @@ class _Interpreter:
         self.text, self.arg = text, arg
 
     def reject(self, node, why=None):
-        what = why or f"'{ast.unparse(node)}' ({type(node).__name__}) is not accepted"
+        what = why or f"'{_source(self.text, node)}' ({type(node).__name__}) is not accepted"
         raise SelectionError(f"selection {self.text!r}: {what}; {ACCEPTED}")
 
     def check(self, node):
@@ -67,7 +72,7 @@ class _Interpreter:
         if isinstance(node, ast.Call):
             func = node.func.id if isinstance(node.func, ast.Name) else None
             if func not in ("int", "range") or node.keywords:
-                self.reject(node, f"'{ast.unparse(node)}': only int({self.arg}) and range(...) "
+                self.reject(node, f"'{_source(self.text, node)}': only int({self.arg}) and range(...) "
                                   "may be called")
             children = node.args
         elif isinstance(node, ast.Name):
@@ -126,29 +131,29 @@ class _Interpreter:
             self.number(left, node)
             self.number(right, node)
             if isinstance(node.op, (ast.Mod, ast.FloorDiv)) and right == 0:
-                self.reject(node, f"'{ast.unparse(node)}' divides by zero")
+                self.reject(node, f"'{_source(self.text, node)}' divides by zero")
             return _ARITH[type(node.op)](left, right)
         self.reject(node)
 
     def number(self, value, node):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.reject(node, f"'{ast.unparse(node)}' needs numbers, got {value!r}"
+            self.reject(node, f"'{_source(self.text, node)}' needs numbers, got {value!r}"
                               + (f" (use int({self.arg}))" if isinstance(value, str) else ""))
 
     def compare(self, op, left, right, node):
         if isinstance(op, (ast.In, ast.NotIn)):
             if not isinstance(right, (list, range)):
-                self.reject(node, f"'{ast.unparse(node)}': 'in' needs a list or range on its right")
+                self.reject(node, f"'{_source(self.text, node)}': 'in' needs a list or range on its right")
         elif isinstance(op, (ast.Lt, ast.LtE, ast.Gt, ast.GtE)) and \
                 isinstance(left, str) != isinstance(right, str):
-            self.reject(node, f"'{ast.unparse(node)}' compares text with a number: "
+            self.reject(node, f"'{_source(self.text, node)}' compares text with a number: "
                               f"{left!r} vs {right!r} (use int({self.arg}))")
         return _COMPARE[type(op)](left, right)
 
     def call(self, node, name):
         func = node.func.id if isinstance(node.func, ast.Name) else None
         if func not in ("int", "range") or node.keywords:
-            self.reject(node, f"'{ast.unparse(node)}': only int({self.arg}) and range(...) may be called")
+            self.reject(node, f"'{_source(self.text, node)}': only int({self.arg}) and range(...) may be called")
         args = [self.eval(a, name) for a in node.args]
         if func == "int":
             if len(args) != 1:
