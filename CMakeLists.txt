@@ -29,8 +29,14 @@ file(GLOB ATOM_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 catkin_install_python(PROGRAMS ${ATOM_SCRIPTS}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Everything the launch files, the panel and the demo read at run time. The demo's
+# calibration/config.yml is a link to calibration/config.yml in the source tree: the install space
+# gets the file itself, so it holds no link.
 install(FILES plugin_description.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(DIRECTORY launch rviz demo DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch rviz calibration DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY demo DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+  REGEX "demo/calibration/config\\.yml$" EXCLUDE)
+install(FILES calibration/config.yml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/demo/calibration)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

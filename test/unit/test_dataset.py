@@ -200,7 +200,7 @@ def test_images(tmp_path):
     metres = np.random.default_rng(2).uniform(0.3, 5, (5, 7)).astype(np.float32)
     metres[1, 2] = np.nan  # no return
     write_image(str(tmp_path), "m.tiff", metres)
-    assert np.array_equal(read_image(str(tmp_path), "m.tiff"), metres, equal_nan=True)
+    np.testing.assert_array_equal(read_image(str(tmp_path), "m.tiff"), metres)  # NaN == NaN here (numpy 1.17)
     for name, img, match in [("x.jpg", image(), r"must be a \.png"),
                              ("x.tiff", depth, "float32 array"),
                              ("../x.png", image(), "plain file name"),

@@ -39,7 +39,7 @@ from typing import Any, Callable, List, Optional
 
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
-from ruamel.yaml.error import MarkedYAMLError, YAMLError
+from ruamel.yaml.error import MarkedYAMLError, MarkedYAMLFutureWarning, YAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString, SingleQuotedScalarString
 
 from .paths import find_package, resolve_path
@@ -127,7 +127,7 @@ def _guess_indent(text):
 def _parse(text, path):
     try:
         raw = _yaml().load(text)
-    except MarkedYAMLError as exc:
+    except (MarkedYAMLError, MarkedYAMLFutureWarning) as exc:  # ruamel.yaml < 0.17: duplicate keys are the latter
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         raise ConfigError(Problem(path, f"invalid YAML at {where}{exc.problem or exc}")) from None

@@ -8,11 +8,22 @@ import copy
 import os
 
 from ..config import PATTERN_TYPES
+from ..config.paths import find_package
 from ..errors import AtomError
 from ..geometry import Pattern
 from .robot import SENSOR_FRAMES
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+
+def _package_root():
+    """The folder holding demo/ and calibration/: the source tree this module runs from, else the
+    package's installed share folder (an install space keeps the Python code elsewhere)."""
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    if os.path.isfile(os.path.join(here, "package.xml")):
+        return here
+    return find_package("atom_rviz_calibration") or here
+
+
+ROOT = _package_root()
 CONFIG_FILE = os.path.join(ROOT, "demo", "calibration", "config.yml")
 NOMINAL_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot.urdf")
 TRUE_URDF = os.path.join(ROOT, "demo", "urdf", "demo_robot_true.urdf")
