@@ -55,6 +55,7 @@
   <test_depend>rosservice</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>genmsg</test_depend>
+  <test_depend>tf2</test_depend>             <!-- the panel logic test's pose maths -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
 
