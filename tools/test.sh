@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # Set up everything (tools/setup.sh), then run the whole test suite:
 #   1. pytest on the pure-Python core (test/unit),
-#   2. every rostest integration test (test/ros/*.test, run by catkin_make run_tests),
+#   2. the compatibility matrix: test/unit again under PyPI's OpenCV 4.5 / 4.x / 5.x, Python 3.8
+#      with ROS Noetic's versions and Python 3.13 (tools/compat_matrix.py; venvs cached in
+#      .build/matrix; ATOM_MATRIX=off leaves them out),
+#   3. the install space: catkin_make install in a scratch workspace, the headless demo and the
+#      panel plugin run from it (test/install),
+#   4. every rostest integration test (test/ros/*.test, run by catkin_make run_tests),
 # starting a virtual X server for the RViz/Qt tests when no display is set.
 # Exit code 0 only when every test passed. Results (JUnit XML, screenshots): .build/test_results/.
 set -eo pipefail
@@ -38,6 +43,20 @@ set +e
 PYTEST_RC=${PIPESTATUS[0]}
 set -e
 
+say "compatibility matrix: test/unit under other Python / numpy / OpenCV stacks"
+set +e
+/usr/bin/python3 "$ROOT/tools/compat_matrix.py" --system-junit "$RESULTS/pytest.xml" --junit "$RESULTS/matrix.xml" \
+  2>&1 | tee "$RESULTS/matrix.log"
+MATRIX_RC=${PIPESTATUS[0]}
+set -e
+
+say "install space: catkin_make install in a scratch workspace, the demo and the panel from it"
+set +e
+( cd "$ROOT" && python3 -m pytest test/install -q -s -rs -p no:cacheprovider --timeout=1500 \
+    --junitxml="$RESULTS/install_space.xml" ) 2>&1 | tee "$RESULTS/install_space.log"
+INSTALL_RC=${PIPESTATUS[0]}
+set -e
+
 say "rostest: test/ros/*.test (catkin_make run_tests)"
 set +e
 ( cd "$ATOM_WS" && catkin_make run_tests -j1 >"$RESULTS/rostest.log" 2>&1 )
@@ -53,8 +72,10 @@ set -e
 say "results in $RESULTS"
 [ -f "$RESULTS/pytest.xml" ] || say "pytest wrote no result file (see $RESULTS/pytest.log)"
 set +e
-/usr/bin/python3 "$ROOT/tools/junit_summary.py" "$RESULTS/pytest.xml" "$ATOM_WS/build/test_results" \
-  | tee "$RESULTS/summary.txt"
+/usr/bin/python3 "$ROOT/tools/junit_summary.py" "$RESULTS/pytest.xml" "$RESULTS/matrix.xml" \
+  "$RESULTS/install_space.xml" "$ATOM_WS/build/test_results" | tee "$RESULTS/summary.txt"
 SUMMARY_RC=${PIPESTATUS[0]}
 set -e
-[ "$PYTEST_RC" -eq 0 ] && [ "$ROSTEST_RC" -eq 0 ] && [ "$SUMMARY_RC" -eq 0 ] && [ -f "$RESULTS/pytest.xml" ]
+[ "$PYTEST_RC" -eq 0 ] && [ "$MATRIX_RC" -eq 0 ] && [ "$INSTALL_RC" -eq 0 ] && [ "$ROSTEST_RC" -eq 0 ] \
+  && [ "$SUMMARY_RC" -eq 0 ] && [ -f "$RESULTS/pytest.xml" ] && [ -f "$RESULTS/matrix.xml" ] \
+  && [ -f "$RESULTS/install_space.xml" ]

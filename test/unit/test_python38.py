@@ -3,6 +3,7 @@ function added later, so code paths the tests do not run (the ROS nodes) stay 3.
 The compatibility matrix runs the tests themselves under 3.8 when an interpreter is present."""
 import ast
 import os
+import re
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FOLDERS = ("src", "scripts", "bench", "tools", "test", "setup.py")
@@ -14,6 +15,7 @@ NEWER_ATTRIBUTES = {
     "bit_count": "3.10", "pairwise": "3.10", "aiter": "3.10", "anext": "3.10", "batched": "3.12",
     "cache": "3.9 (functools.cache)",
 }
+PAREN_WITH = re.compile(r"^[ \t]*(?:async[ \t]+)?with[ \t]*\((?:[^()]|\([^()]*\))*?\bas\b", re.M)
 NEWER_MODULES = {"zoneinfo": "3.9", "graphlib": "3.9", "tomllib": "3.11"}
 ATTRIBUTE_OWNERS = {"cache": {"functools"}, "lcm": {"math"}, "pairwise": {"itertools"},
                     "batched": {"itertools"}, "unparse": {"ast"}}
@@ -77,6 +79,9 @@ def offences(path):
     except SyntaxError as exc:
         return [(exc.lineno, f"not Python 3.8 syntax: {exc.msg}")]
     found = _subscripted_builtin_annotations(tree)
+    # parenthesised context managers (3.9+): newer parsers accept them even with feature_version
+    for match in PAREN_WITH.finditer(text):
+        found.append((text.count("\n", 0, match.start()) + 1, "with (... as ...) is Python 3.9"))
     for node in ast.walk(tree):
         if isinstance(node, ast.Attribute) and NEWER_ATTRIBUTES.get(node.attr):
             owners = ATTRIBUTE_OWNERS.get(node.attr)
@@ -110,13 +115,19 @@ def test_the_checker_finds_newer_python(tmp_path):
     bad.write_text("import ast, functools\nfrom zoneinfo import ZoneInfo\n"
                    "def f(x: list[int]) -> dict[str, int] | None:\n    return ast.unparse(x)\n"
                    "@functools.cache\ndef g(s):\n    return s.removeprefix('a')\n"
-                   "with (open('a') as a, open('b') as b):\n    pass\n")
-    assert "not Python 3.8 syntax" in offences(str(bad))[0][1]
-    bad.write_text(bad.read_text().split("with (")[0])
+                   )
     found = " ".join(m for _, m in offences(str(bad)))
     for what in ("zoneinfo", "list[...]", "dict[...]", "X | Y", ".unparse", ".cache", ".removeprefix"):
         assert what in found, what
+    # the parser rejects this with feature_version on some Pythons; the text check on every one
+    bad.write_text("with (open('a') as a,\n      open('b') as b):\n    pass\n")
+    found = " ".join(m for _, m in offences(str(bad)))
+    assert "with (... as" in found or "not Python 3.8 syntax" in found
+    assert PAREN_WITH.search(bad.read_text())
+    bad.write_text("match x:\n    case 1:\n        pass\n")
+    assert "not Python 3.8 syntax" in offences(str(bad))[0][1]
     good = tmp_path / "good.py"
     good.write_text("from __future__ import annotations\ndef f(x: list[int]):\n    if (n := len(x)) > 1:\n"
-                    "        return n\n    cache = {}\n    return cache.get(1)\n")
+                    "        return n\n    with (open(x)) as f, open(x):\n        pass\n    cache = {}\n"
+                    "    return cache.get(1)\n")
     assert offences(str(good)) == []
