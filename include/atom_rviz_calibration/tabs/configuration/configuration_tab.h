@@ -1,0 +1,94 @@
+#pragma once
+
+#include <QJsonArray>
+#include <QJsonObject>
+#include <QMultiMap>
+#include <QWidget>
+
+#include <memory>
+
+#ifndef Q_MOC_RUN
+#include <rviz/config.h>
+#endif
+
+#include "atom_rviz_calibration/common/panel_types.h"
+
+namespace Ui
+{
+class ConfigurationTab;
+}
+
+namespace atom_rviz_calibration
+{
+class ConfigForm;
+class ConfigToolClient;
+
+/**
+ * @brief Configuration tab: load, show, edit and save config.yml (General / Calibration Pattern /
+ * Sensors sub-tabs).
+ *
+ * The config rules live in the Python core; this tab talks to it through `config_tool`
+ * (ConfigToolClient): `schema` at start (the lists of modalities, pattern types and
+ * dictionaries), then `find`, `load` and `save`. Problems the core reports are marked on their
+ * fields and listed; Update File sends only the edited keys and the core writes nothing while
+ * any value is invalid.
+ */
+class ConfigurationTab : public QWidget
+{
+  Q_OBJECT
+public:
+  explicit ConfigurationTab(QWidget* parent = nullptr);
+  ~ConfigurationTab() override;
+
+  /** @brief The config_tool runner (tests point it at a fake; the schema request follows it). */
+  ConfigToolClient* configTool() { return tool_; }
+
+  void save(rviz::Config config) const;
+  void load(const rviz::Config& config);
+
+  /** @brief Load @p path directly (what Browse… does after the file dialog). */
+  void loadPath(const QString& path);
+
+  /** @brief Current problems, key -> message (for tests and the problems list). */
+  const QMultiMap<QString, QString>& problems() const;
+  /** @brief Edits not yet written, flat key -> value. */
+  const QJsonObject& pendingChanges() const;
+  const QString& configPath() const { return path_; }
+  /** @brief True once `config_tool schema` answered (successfully or not). */
+  bool schemaDone() const { return schema_done_; }
+
+Q_SIGNALS:
+  /** @brief A config.yml was loaded: sensors (names, modality, frames), patterns and path. */
+  void configLoaded(const atom_rviz_calibration::ConfigSummary& summary);
+  /** @brief Persisted state (package, path, sub-tab) changed. */
+  void settingsChanged();
+
+private Q_SLOTS:
+  void onLoadClicked();
+  void onBrowseClicked();
+  void onUpdateClicked();
+  void onProblemActivated();
+
+private:
+  void fetchSchema();
+  void onSchemaDone(const QJsonObject& reply);
+  void loadFile(const QString& path);
+  void onLoadDone(const QJsonObject& reply);
+  void onFindDone(const QJsonObject& reply);
+  void onSaveDone(const QJsonObject& reply);
+  void setProblems(const QJsonArray& problems);
+  ConfigSummary summary() const;
+  void setBusy(bool busy, const QString& status);
+  void setStatus(const QString& text, bool error = false);
+
+  std::unique_ptr<Ui::ConfigurationTab> ui_;
+  ConfigToolClient* tool_;
+  ConfigToolClient* schema_tool_;
+  ConfigForm* form_;
+  QString path_;
+  QString package_;
+  QString after_load_note_;  // e.g. "Saved …" shown when the reload after a save finishes
+  bool schema_done_ = false;
+};
+
+}  // namespace atom_rviz_calibration
