@@ -84,7 +84,7 @@ def python_files(folders):
 
 def third_party_imports(path):
     """Top-level names of the absolute imports of one file that are neither the standard library,
-    this package, nor a module beside the file."""
+    this package, nor a module beside the file or in tools/."""
     here = os.path.dirname(path)
     out = set()
     for node in ast.walk(ast.parse(open(path, encoding="utf-8").read())):
@@ -96,7 +96,8 @@ def third_party_imports(path):
             continue
         for name in names:
             top = name.split(".")[0]
-            if top == PKG or top in STDLIB or os.path.exists(os.path.join(here, top + ".py")):
+            local = any(os.path.exists(os.path.join(d, top + ".py")) for d in (here, os.path.join(ROOT, "tools")))
+            if top == PKG or top in STDLIB or local:
                 continue
             out.add(top)
     return out
