@@ -177,7 +177,12 @@ def _child_pid(pid, name):
     with open(f"/proc/{pid}/comm") as f:
         if f.read().strip() == name:
             return pid
-    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True)
-    for child in out.stdout.split():
-        return _child_pid(int(child), name)
+    for entry in os.listdir("/proc"):
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == pid:
+            return _child_pid(int(entry), name)
     return pid
