@@ -12,19 +12,37 @@ from .moments import MomentBlock, accumulate
 LOSSES = ("linear", "huber", "soft_l1")
 
 
-def rho(s, loss, k):
-    """Robust cost ``rho(s)`` and weight ``rho'(s)`` of squared residuals ``s`` (scipy's definitions)."""
+def rho(s, loss, k, second=False):
+    """Robust cost ``rho(s)`` and weight ``rho'(s)`` of squared residuals ``s`` (scipy's definitions);
+    with ``second`` also ``rho''(s)``."""
     if loss == "linear":
-        return s, np.ones_like(s)
-    if loss == "huber":
+        out = (s, np.ones_like(s), np.zeros_like(s))
+    elif loss == "huber":
         k2 = k * k
         big = s > k2
         rs = np.sqrt(np.where(big, s, 1.0))
-        return np.where(big, 2 * k * rs - k2, s), np.where(big, k / rs, 1.0)
-    if loss == "soft_l1":
+        out = (np.where(big, 2 * k * rs - k2, s), np.where(big, k / rs, 1.0), np.where(big, -0.5 * k / (rs * s), 0.0))
+    elif loss == "soft_l1":
         z = np.sqrt(1 + s / (k * k))
-        return 2 * k * k * (z - 1), 1.0 / z
-    raise ValueError(f"loss must be one of {LOSSES}, got {loss!r}")
+        out = (2 * k * k * (z - 1), 1.0 / z, -0.5 / (k * k * z ** 3))
+    else:
+        raise ValueError(f"loss must be one of {LOSSES}, got {loss!r}")
+    return out if second else out[:2]
+
+
+def robust_rows(r, loss, k):
+    """Row weights ``w`` and residuals ``r_eff`` for the normal equations of a robust loss.
+
+    ``sum w J^T J`` is the Gauss-Newton model of ``rho`` to second order (``w = rho' + 2 rho'' r^2``,
+    floored at a tiny positive value) and ``sum w J^T r_eff = sum rho' J^T r`` its exact gradient
+    (Triggs' correction, as scipy's least_squares does). With the plain IRLS weights ``rho'`` a
+    residual far beyond the loss's scale keeps a curvature it does not have, and a parameter that
+    only such residuals and a weakly determined direction of the good ones share converges slowly.
+    """
+    s = r * r
+    _, d1, d2 = rho(s, loss, k, second=True)
+    w = np.maximum(d1 + 2.0 * d2 * s, 1e-12)
+    return w, r * (d1 / w)
 
 
 def cost(blocks, loss="linear", k=1.0):
@@ -58,8 +76,12 @@ def _segments(ci):
     return list(zip(ci[starts].tolist(), starts.tolist(), stops.tolist()))
 
 
-def build(blocks, n_global, n_local, loss="linear", k=1.0):
-    """Accumulate the (robustly weighted) normal equations of residual blocks."""
+def build(blocks, n_global, n_local, loss="linear", k=1.0, second_order=False):
+    """Accumulate the (robustly weighted) normal equations of residual blocks.
+
+    A robust loss weights the rows with ``rho'`` (iteratively reweighted least squares: every step
+    decreases the cost, but slowly near the end), or with ``second_order`` by :func:`robust_rows`.
+    """
     G, C = n_global, n_local
     Hgg, gg = np.zeros((G, G)), np.zeros(G)
     Hgl, Hll, gl = np.zeros((C, G, 6)), np.zeros((C, 6, 6)), np.zeros((C, 6))
@@ -67,15 +89,20 @@ def build(blocks, n_global, n_local, loss="linear", k=1.0):
         if isinstance(b, MomentBlock):
             accumulate(b, Hgg, gg, Hgl, Hll, gl)
             continue
-        w = rho(b.r * b.r, loss, k)[1] if loss != "linear" else None
+        if loss == "linear":
+            w, r = None, b.r
+        elif second_order:
+            w, r = robust_rows(b.r, loss, k)
+        else:
+            w, r = rho(b.r * b.r, loss, k)[1], b.r
         kg = len(b.gcols)
         if kg:
             Jw = b.Jg * w[:, None] if w is not None else b.Jg
             Hgg[np.ix_(b.gcols, b.gcols)] += Jw.T @ b.Jg
-            gg[b.gcols] += Jw.T @ b.r
+            gg[b.gcols] += Jw.T @ r
         if b.Jl is None:
             continue
-        R = np.concatenate([b.Jl, b.r[:, None]], axis=1)          # (m, 7)
+        R = np.concatenate([b.Jl, r[:, None]], axis=1)          # (m, 7)
         Jgw = (b.Jg * w[:, None]) if (w is not None and kg) else b.Jg
         Rw = R * w[:, None] if w is not None else R
         for c, i0, i1 in _segments(b.ci):

@@ -14,6 +14,8 @@ from .uncertainty import check_observability
 from ..errors import CalibrationError
 from .residuals import apply_step, evaluate, reweight, sum_sq
 
+STALL = 1e-3  # relative cost decrease below which a robust loss's steps switch to the second-order model
+
 
 @dataclass
 class SolveResult:
@@ -28,6 +30,8 @@ class SolveResult:
     iterations : int
     elapsed : float          seconds
     history : list of dict   one progress record per iteration
+    warnings : list of str
+    blocks : list            residual blocks with Jacobians at ``state``
     """
     state: object
     status: str
@@ -36,6 +40,7 @@ class SolveResult:
     elapsed: float
     history: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    blocks: list = None      # residual blocks with Jacobians at ``state`` (the sigmas of the solve)
 
 
 def sensor_rms(problem, blocks):
@@ -50,39 +55,50 @@ def _record(problem, it, blocks, t0, status, message=""):
             "elapsed": time.monotonic() - t0, "status": status, "message": message}
 
 
-def solve(problem, state, progress=None, should_stop=None, check_gauge=True):
+def solve(problem, state, progress=None, should_stop=None, check_gauge=True, final=True, it0=0, t0=None, phase="",
+          warm=False, between=None):
     """Minimise the (robust) sum of squared normalised residuals from ``state``.
 
     With range residuals for the LiDAR board points (the default, per point) and the linear loss,
     the solve runs in two phases: first with point-to-plane residuals summed by moments (cheap
-    iterations), then with the range residuals from there (one or two iterations). See
-    :func:`solve_once` for the parameters.
+    iterations), then with the range residuals from there (one or two iterations). With ``warm``
+    (``state`` is already close: a re-solve after the weights or the data changed) only the second.
+    ``between(first)`` is called with the first phase's :class:`SolveResult` before the second
+    starts (it may change the sensors' sigmas). See :func:`solve_once` for the other parameters.
     """
     opt = problem.options
     lidars = any(not s.is_camera for s in problem.sensors)
+    t0 = time.monotonic() if t0 is None else t0
     if not (opt.lidar_residual == "range" and opt.loss == "linear" and lidars):
-        return solve_once(problem, state, progress, should_stop, check_gauge)
-    t0 = time.monotonic()
-    opt.lidar_residual, ftol = "plane", opt.ftol
-    opt.ftol = max(ftol, 1e-6)  # phase 1 only has to get close: phase 2 finishes the job
-    try:
-        first = solve_once(problem, state, progress, should_stop, check_gauge, final=False,
-                           phase="phase 1/2: LiDAR point-to-plane")
-    finally:
-        opt.lidar_residual, opt.ftol = "range", ftol
-    if first.status != "converged":
-        return first
+        return solve_once(problem, state, progress, should_stop, check_gauge, final, it0, t0, phase)
+    pre = f"{phase}; " if phase else ""
+    first = None
+    if not warm:
+        opt.lidar_residual, ftol = "plane", opt.ftol
+        opt.ftol = max(ftol, 1e-6)  # phase 1 only has to get close: phase 2 finishes the job
+        try:
+            first = solve_once(problem, state, progress, should_stop, check_gauge, final=False, it0=it0, t0=t0,
+                               phase=pre + "phase 1/2: LiDAR point-to-plane")
+        finally:
+            opt.lidar_residual, opt.ftol = "range", ftol
+        if first.status != "converged":
+            return first
+        if between:
+            between(first)
+        state, it0, check_gauge = first.state, first.iterations, False
     # From the plane optimum (about a sigma away, on a nearly linear problem) one Gauss-Newton step
     # reaches the range optimum to a small fraction of a sigma: stop after an accepted step that
     # lowers the cost by less than 1e-4 (relative).
+    ftol = opt.ftol
     opt.ftol = max(ftol, 1e-4)
     try:
-        second = solve_once(problem, first.state, progress, should_stop, False, it0=first.iterations, t0=t0,
-                            phase="phase 2/2: LiDAR range along the beam")
+        second = solve_once(problem, state, progress, should_stop, check_gauge, final, it0=it0, t0=t0,
+                            phase=pre + "phase 2/2: LiDAR range along the beam")
     finally:
         opt.ftol = ftol
-    second.history = first.history + second.history[1:]
-    second.warnings = first.warnings
+    if first is not None:
+        second.history = first.history + second.history[1:]
+        second.warnings = first.warnings
     second.elapsed = time.monotonic() - t0
     return second
 
@@ -131,6 +147,7 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
     history = [_record(problem, it0, blocks, t0, "starting" if it0 == 0 else "running", phase)]
     if progress:
         progress(history[-1])
+    second = False  # robust losses: IRLS rows until the decrease stalls, then the second-order model
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
     warnings = []
     if check_gauge:
@@ -180,5 +197,6 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
         if progress:
             progress(history[-1])
         if status is None:
-            ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
-    return SolveResult(state, status, message, it, time.monotonic() - t0, history, warnings)
+            second = second or (loss != "linear" and decrease < STALL)
+            ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k, second)
+    return SolveResult(state, status, message, it, time.monotonic() - t0, history, warnings, blocks)
