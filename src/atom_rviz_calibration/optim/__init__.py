@@ -6,7 +6,8 @@ Typical use::
 
     problem = build_problem(dataset, load_data, Options(...))
     state0 = initial_state(problem)
-    result = solve(problem, state0, progress=print)
+    result = solve(problem, state0, progress=print)      # one least-squares solve
+    outcome = calibrate(problem, state0, progress=print)  # solve, reject gross detections, estimate the noise
 
 ``optim.baseline`` holds the reference solvers the benchmarks compare against (scipy).
 """
@@ -17,14 +18,16 @@ from .export import load_truth, optimised_dataset, write_dataset, write_urdf
 from .initial import initial_atomic, initial_state
 from .normal import LOSSES
 from .problem import DEFAULT_SIGMA, LIDAR_RESIDUALS, UNITS, Options, Problem, build_problem
-from .report import (ACCURACY_BARS, collection_table, failure_dict, per_collection, results_dict, results_table,
-                     sensor_table, table, write_report)
+from .report import (ACCURACY_BARS, EXIT_CODES, RMS_NOTE, collection_table, failure_dict, per_collection, results_dict,
+                     results_table, sensor_table, table, verdict_lines, write_report)
 from .residuals import State, evaluate
+from .rounds import Outcome, calibrate
 from .solver import SolveResult, solve
 
 __all__ = ["CalibrationError", "UnobservableError", "covariance", "transform_sigmas", "camera_to_camera",
            "evaluate_calibration", "lidar_to_camera", "sensor_pose", "truth_errors", "load_truth",
            "optimised_dataset", "write_dataset", "write_urdf", "initial_atomic", "initial_state", "LOSSES",
            "DEFAULT_SIGMA", "LIDAR_RESIDUALS", "UNITS", "Options", "Problem", "build_problem", "ACCURACY_BARS",
-           "collection_table", "failure_dict", "per_collection", "results_dict", "results_table", "sensor_table",
-           "table", "write_report", "State", "evaluate", "SolveResult", "solve"]
+           "EXIT_CODES", "RMS_NOTE", "collection_table", "failure_dict", "per_collection", "results_dict",
+           "results_table", "sensor_table", "table", "verdict_lines", "write_report", "State", "evaluate", "Outcome",
+           "calibrate", "SolveResult", "solve"]

@@ -11,7 +11,7 @@ from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix, lil_matrix
 
 from ..geometry import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_trans_from_matrix, skew
-from .residuals import apply_step, evaluate, reweight
+from .residuals import apply_step, evaluate, reweight, units
 
 
 def _x_from_state(problem, state):
@@ -73,12 +73,12 @@ def solve_atom_style(problem, state0, ftol=1e-5, xtol=1e-5, gtol=1e-5, diff_step
     blocks0 = evaluate(problem, state0, moments=False)
     norm = {}
     for b in blocks0:  # ATOM: each modality normalised by its mean initial residual (in its units)
-        norm.setdefault(b.sensor.modality, []).append(np.abs(b.r * b.sensor.sigma))
+        norm.setdefault(b.sensor.modality, []).append(np.abs(units(b)))
     norm = {m: max(float(np.mean(np.concatenate(v))), 1e-12) for m, v in norm.items()}
 
     def fun(x):
         bl = evaluate(problem, _state_from_x(problem, x, state0), moments=False)
-        return np.concatenate([b.r * b.sensor.sigma / norm[b.sensor.modality] for b in bl])
+        return np.concatenate([units(b) / norm[b.sensor.modality] for b in bl])
 
     sp = _sparsity(problem, blocks0, len(x0))
     res = least_squares(fun, x0, jac="2-point", jac_sparsity=sp, method="trf", x_scale="jac", ftol=ftol, xtol=xtol,

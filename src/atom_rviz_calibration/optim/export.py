@@ -14,16 +14,32 @@ from ..geometry import Robot, expand_xacro, matrix_from_trans_quat, trans_quat_f
 from . import camera as cam
 
 
+def description_candidates(dataset, base_dir=None):
+    """The paths ``-ox`` may read the robot description from, in order.
+
+    1. ``calibration_config.description_path``: ``description_file`` as resolved when the dataset
+       was collected (relative paths against config.yml's folder, ``package://`` by ROS);
+    2. ``description_file`` resolved now (``package://``, ``$VAR``, ``~``; a relative path against
+       the dataset folder ``base_dir``, for datasets that do not record the resolved path).
+    """
+    cfg = dataset.get("calibration_config") or {}
+    out = []
+    if isinstance(cfg.get("description_path"), str) and cfg["description_path"]:
+        out.append(os.path.abspath(os.path.expanduser(cfg["description_path"])))
+    text = cfg.get("description_file")
+    if isinstance(text, str) and text:
+        try:
+            path = resolve_path(text, base_dir=base_dir, key="calibration_config.description_file")
+        except Exception:  # noqa: BLE001 - unresolvable package:// or $VAR: try it as written
+            path = os.path.expanduser(os.path.expandvars(text.replace("file://", "", 1)))
+        if path not in out:
+            out.append(path)
+    return out
+
+
 def description_path(dataset, base_dir=None):
-    """Absolute path of ``calibration_config.description_file``, or None if unset/unresolvable."""
-    text = (dataset.get("calibration_config") or {}).get("description_file")
-    if not text:
-        return None
-    try:
-        path = resolve_path(text, base_dir=base_dir, key="calibration_config.description_file")
-    except Exception:  # noqa: BLE001 - unresolvable package:// or $VAR: treated as "no description"
-        path = os.path.expanduser(os.path.expandvars(text.replace("file://", "", 1)))
-    return path if os.path.isfile(path) else None
+    """Absolute path of the dataset's robot description (see :func:`description_candidates`), or None."""
+    return next((p for p in description_candidates(dataset, base_dir) if os.path.isfile(p)), None)
 
 
 def calibrated_origins(robot, sensors, state):
@@ -52,13 +68,15 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
     Raises
     ------
     CalibrationError
-        If the dataset names no readable description file.
+        If the dataset names no readable description file (naming the paths tried).
     """
     path = description_path(dataset, base_dir)
     if path is None:
+        tried = description_candidates(dataset, base_dir)
         raise CalibrationError("-ox: calibration_config.description_file "
                                f"({(dataset.get('calibration_config') or {}).get('description_file')!r}) "
-                               "does not resolve to a readable file")
+                               "does not resolve to a readable file"
+                               + (f" (tried {', '.join(tried)})" if tried else ""))
     robot = Robot.from_file(path)
     sensors = [s for s in problem.sensors if not s.anchored]
     origins = calibrated_origins(robot, sensors, state)

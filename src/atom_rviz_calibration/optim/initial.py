@@ -75,24 +75,31 @@ def _pattern_in_world(problem, s, A, K, c):
     return None if T is None else Tws @ T
 
 
+def pattern_pose(problem, A, K, c):
+    """T_parent_pattern (4, 4) of collection index ``c`` from the best sensor that sees it (cameras
+    first, most corners first) at the atomic transforms ``A``, or None."""
+    order = sorted(problem.sensors, key=lambda s: (not s.is_camera, not s.anchored))
+    cands = [(int(np.sum(s.ci == c)), s) for s in order if np.any(s.ci == c)]
+    cams = [x for x in cands if x[1].is_camera]
+    ranked = sorted(cams, key=lambda x: -x[0]) + [x for x in cands if not x[1].is_camera]
+    for _, s in ranked:
+        Twp = _pattern_in_world(problem, s, A, K, c)
+        if Twp is not None:
+            return invert(problem.W[c]) @ Twp
+    return None
+
+
 def initial_state(problem, A=None):
     """State for the solver: atomic transforms ``A`` (default: :func:`initial_atomic`), intrinsics
-    from the dataset, pattern poses from the best sensor of each collection (cameras first, most
-    corners first)."""
+    from the dataset, pattern poses from the best sensor of each collection (:func:`pattern_pose`)."""
     A = A if A is not None else initial_atomic(problem, problem.options.seed)
     K = {s.name: s.intrinsics.copy() for s in problem.sensors if s.is_camera}
     C = len(problem.collections)
     B = np.tile(np.eye(4), (C, 1, 1))
-    order = sorted(problem.sensors, key=lambda s: (not s.is_camera, not s.anchored))
     for c in range(C):
-        cands = [(int(np.sum(s.ci == c)), s) for s in order if np.any(s.ci == c)]
-        cams = [x for x in cands if x[1].is_camera]
-        ranked = sorted(cams, key=lambda x: -x[0]) + [x for x in cands if not x[1].is_camera]
-        for _, s in ranked:
-            Twp = _pattern_in_world(problem, s, A, K, c)
-            if Twp is not None:
-                B[c] = invert(problem.W[c]) @ Twp
-                break
+        T = pattern_pose(problem, A, K, c)
+        if T is not None:
+            B[c] = T
     if problem.pattern_fixed:
         B = B[:1]
     return State(A, B, K)

@@ -45,6 +45,10 @@ class Options:
     noisy_initial_guess : (float, float)
         ``-nig``: metres and radians added to every non-anchored sensor's initial atomic transform.
     loss : {"linear", "huber", "soft_l1"}; f_scale : float (in sigmas)
+    estimate_noise : bool
+        Estimate every sensor's noise sigma from its residuals (starting from ``sigma``).
+    reject_outliers : bool; outlier_threshold : float (robust sigmas)
+        Drop gross collection x sensor detections and re-solve (see :mod:`.verdict`).
     """
     sigma: dict = field(default_factory=lambda: dict(DEFAULT_SIGMA))
     sensor_sigma: dict = field(default_factory=dict)
@@ -60,6 +64,9 @@ class Options:
     lidar_residual: str = "range"  # one of LIDAR_RESIDUALS
     min_cos_incidence: float = 0.25
     max_iterations: int = 100
+    estimate_noise: bool = True
+    reject_outliers: bool = True
+    outlier_threshold: float = 10.0
     ftol: float = 1e-10
     xtol: float = 1e-10
     pattern: object = None
@@ -79,6 +86,8 @@ class Sensor:
     Q: np.ndarray           # (C, 4, 4) calibration_child -> data frame
     ci: np.ndarray          # (n,) collection index of every measurement
     anchored: bool = False
+    sigma_configured: float = None  # the noise sigma the options gave (``sigma`` may be re-estimated)
+    sigma_limit: float = None       # LiDAR / depth: the limit points' own noise sigma (m), see residuals
     cal_parent: str = ""
     cal_child: str = ""
     model: str = ""         # camera only
@@ -309,7 +318,8 @@ def _build_sensor(dataset, name, ckeys, use, pattern, pname, anchored, options, 
     if not sigma > 0:
         raise CalibrationError(f"noise sigma of sensor '{name}' must be > 0, got {sigma}")
     s = Sensor(name, modality, sigma, atomic, A0, np.array(P), np.array(Q), np.concatenate(ci),
-               anchored=(name == anchored), cal_parent=sd["calibration_parent"], cal_child=sd["calibration_child"])
+               anchored=(name == anchored), cal_parent=sd["calibration_parent"], cal_child=sd["calibration_child"],
+               sigma_limit=sigma)
     if modality == "rgb":
         if not sd.get("camera_info"):
             raise DatasetError(f"sensors.{name}.camera_info: missing (needed to project corners)")
@@ -317,16 +327,28 @@ def _build_sensor(dataset, name, ckeys, use, pattern, pname, anchored, options, 
         s.X, s.uv = np.vstack(X), np.vstack(uv)
     else:
         s.points, s.is_limit, s.limit_offset = np.vstack(pts), np.concatenate(lim), np.concatenate(off)
-        order = np.argsort(s.ci, kind="stable")  # already sorted; keep it guaranteed
-        s.q = np.einsum("nij,nj->ni", s.Q[s.ci, :3, :3], s.points) + s.Q[s.ci, :3, 3]
-        s.limit_rows = np.flatnonzero(s.is_limit)
-        plane = ~s.is_limit
-        s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.q[plane])
-        s.plane_rows = np.flatnonzero(plane)
-        s.plane_h = np.column_stack([s.q[plane] - s.mom_mean[np.searchsorted(s.mom_ci, s.ci[plane])],
-                                     np.ones(len(s.plane_rows))])
-        R = s.Q[s.ci, :3, :3]
-        s.ray = np.einsum("nij,nj->ni", R, s.points / np.maximum(np.linalg.norm(s.points, axis=1), 1e-9)[:, None])
-        s.w = np.ones(len(s.ci))
-        assert np.all(order == np.arange(len(order)))
+        finish_lidar(s)
+    s.sigma_configured = sigma
     return s
+
+
+def finish_lidar(s):
+    """Set a LiDAR / depth sensor's derived arrays (calibration_child-frame points, beams, plane
+    moments) from its ``points``, ``is_limit``, ``ci`` and ``Q``."""
+    order = np.argsort(s.ci, kind="stable")  # already sorted; keep it guaranteed
+    assert np.all(order == np.arange(len(order)))
+    s.q = np.einsum("nij,nj->ni", s.Q[s.ci, :3, :3], s.points) + s.Q[s.ci, :3, 3]
+    s.limit_rows = np.flatnonzero(s.is_limit)
+    plane = ~s.is_limit
+    s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.q[plane])
+    s.plane_rows = np.flatnonzero(plane)
+    s.plane_h = np.column_stack([s.q[plane] - s.mom_mean[np.searchsorted(s.mom_ci, s.ci[plane])],
+                                 np.ones(len(s.plane_rows))])
+    R = s.Q[s.ci, :3, :3]
+    s.ray = np.einsum("nij,nj->ni", R, s.points / np.maximum(np.linalg.norm(s.points, axis=1), 1e-9)[:, None])
+    s.w = np.ones(len(s.ci))
+    s.weighted = False
+    # one detection's limit points count as two measurements (one per side): along an edge they
+    # share the beam grid's quantisation error
+    n_lim = np.bincount(s.ci[s.is_limit], minlength=int(s.ci.max(initial=-1)) + 1)
+    s.limit_factor = np.where(s.is_limit, np.sqrt(np.maximum(n_lim[s.ci] / 2.0, 1.0)), 1.0)

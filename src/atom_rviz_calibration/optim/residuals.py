@@ -7,8 +7,10 @@ Intrinsics are absolute ``[fx fy cx cy d...]``.
 
 Residuals are divided by the sensor's noise sigma (dimensionless):
 - rgb: projected corner minus detected corner, u and v rows interleaved (px / sigma);
-- lidar3d / lidar2d / depth: board points' distance to the pattern plane and limit points'
-  signed in-plane distance to the nearest board edge (m / sigma).
+- lidar3d / lidar2d / depth: board points' range error along the beam (or distance to the pattern
+  plane) (m / sigma) and limit points' signed in-plane distance to the nearest board edge (m /
+  (sigma_limit * limit_factor): the limit points have their own noise, and their edge quantisation
+  error is shared along an edge, so one detection's limit points count as two measurements).
 Pure numpy / OpenCV; never imports rospy.
 """
 from dataclasses import dataclass
@@ -73,6 +75,14 @@ class Block:
     Jg: np.ndarray = None
     gcols: np.ndarray = None
     Jl: np.ndarray = None
+    limit: np.ndarray = None   # (m,) bool: limit-point rows (LiDAR / depth), None for cameras
+    scale: np.ndarray = None   # (m,) r * sensor.sigma * scale is the residual in the sensor's units
+
+
+def units(b):
+    """A per-residual block's residuals in the sensor's units (px or m), shape (m,)."""
+    r = b.r * b.sensor.sigma
+    return r if b.scale is None else r * b.scale
 
 
 def inv_rigid(T):
@@ -164,13 +174,20 @@ def _beam_weighting(problem, s, pr, lim, q, Xp, ray, beam_in_pattern, rows):
     ``beam_in_pattern()`` gives the beams ``ray`` (n, 3, sensor frame) in the pattern frame; it is
     only called in range mode. Returns ``(q, Xp, sw)``.
     """
+    lim_sw = 1.0 / (s.sigma_limit * (s.limit_factor if rows is None else s.limit_factor[rows]))
     if problem.options.lidar_residual != "range":
-        return q, Xp, np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma
+        return q, Xp, np.where(lim, lim_sw, np.sqrt(s.w if rows is None else s.w[rows]) / s.sigma)
     mc = problem.options.min_cos_incidence
     rp = beam_in_pattern()
     c = np.where(np.abs(rp[:, 2]) < mc, np.copysign(mc, rp[:, 2]), rp[:, 2])
     step = np.where(lim, 0.0, pr / c)
-    return q - step[:, None] * ray, Xp - step[:, None] * rp, np.where(lim, 1.0, 1.0 / c) / s.sigma
+    return q - step[:, None] * ray, Xp - step[:, None] * rp, np.where(lim, lim_sw, 1.0 / (c * s.sigma))
+
+
+def _scale(s, lim, rows):
+    """Per-row unit factors of a LiDAR block (see :func:`units`)."""
+    f = s.limit_factor if rows is None else s.limit_factor[rows]
+    return np.where(lim, s.sigma_limit * f / s.sigma, 1.0)
 
 
 def _lidar_block(problem, s, state, G, jac, rows=None):
@@ -192,7 +209,7 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
                                 lambda: np.einsum("nij,nj->ni", Gr[:, :3, :3], ray), rows)
     r = pr * sw
     if not jac:
-        return Block(s, r, ci)
+        return Block(s, r, ci, limit=lim, scale=_scale(s, lim, rows))
     cols, parts = [], []
     if not s.anchored:
         eR = np.einsum("ni,nij->nj", e, Gr[:, :3, :3])
@@ -207,7 +224,7 @@ def _lidar_block(problem, s, state, G, jac, rows=None):
         Jl = Jp * sw[:, None]
     Jg = (np.concatenate(parts, axis=1) * sw[:, None]) if parts else np.zeros((len(r), 0))
     gcols = np.concatenate(cols) if cols else np.zeros(0, int)
-    return Block(s, r, ci, Jg, gcols, Jl)
+    return Block(s, r, ci, Jg, gcols, Jl, lim, _scale(s, lim, rows))
 
 
 def _segments(ci):
@@ -255,7 +272,7 @@ def _lidar_block_seg(problem, s, state, G, jac, rows=None):
     q, Xp, sw = _beam_weighting(problem, s, pr, lim, q, Xp, ray, lambda: _rot(R, ray, segs), rows)
     r = pr * sw
     if not jac:
-        return Block(s, r, ci)
+        return Block(s, r, ci, limit=lim, scale=_scale(s, lim, rows))
     n = len(r)
     cols, blocks_ = [], []
     Jp = np.empty((n, 6))
@@ -278,7 +295,7 @@ def _lidar_block_seg(problem, s, state, G, jac, rows=None):
         Jl = Jp
     Jg = (blocks_[0] if len(blocks_) == 1 else np.concatenate(blocks_, axis=1)) if blocks_ else np.zeros((n, 0))
     gcols = np.concatenate(cols) if cols else np.zeros(0, int)
-    return Block(s, r, ci, Jg, gcols, Jl)
+    return Block(s, r, ci, Jg, gcols, Jl, lim, _scale(s, lim, rows))
 
 
 def reweight(problem, state=None):
