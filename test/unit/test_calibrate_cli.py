@@ -256,6 +256,10 @@ def test_progress_names_the_two_phases_and_steps_at_the_switch(synth):
     phase2 = [r for r in records if r["message"].startswith("phase 2/2")]
     assert phase1 and phase2, [r["message"] for r in records]
     assert phase2[0]["iteration"] == phase1[-1]["iteration"]
-    assert records[-1]["status"] == "converged" and records[-1] is phase2[-1]
+    # the last record is the verdict, at the last iteration; no record before it says "converged"
+    assert records[-1]["status"] == "converged" and records[-1]["iteration"] == max(r["iteration"] for r in records)
+    assert records[-1]["iteration"] == res["iterations"] >= phase2[-1]["iteration"]
+    assert records[-1]["message"] == res["message"]
+    assert all(r["status"] in ("starting", "running") for r in records[:-1])
     its = [r["iteration"] for r in records]
     assert its == sorted(its)

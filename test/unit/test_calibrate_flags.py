@@ -83,9 +83,12 @@ def test_defaults_are_the_solver_defaults():
     args = flags.parse_args(["-json", "d.json"])
     got, want = options_from_args(args, {"sensors": {}, "collections": {}}), Options()
     for name in ("sample_residuals", "loss", "f_scale", "max_iterations", "lidar_residual", "seed",
-                 "optimize_intrinsics", "use_incomplete_collections", "remove_partial_detections"):
+                 "optimize_intrinsics", "use_incomplete_collections", "remove_partial_detections",
+                 "estimate_noise", "reject_outliers", "outlier_threshold"):
         assert getattr(got, name) == getattr(want, name), name
     assert got.sigma == want.sigma and tuple(got.noisy_initial_guess) == (0.0, 0.0)
+    off = options_from_args(flags.parse_args(["-json", "d.json", "-nor", "-fns", "-ot", "7"]), {"sensors": {}, "collections": {}})
+    assert (off.reject_outliers, off.estimate_noise, off.outlier_threshold) == (False, False, 7.0)
 
 
 @pytest.mark.parametrize("argv,flag,accepts", [
@@ -100,6 +103,8 @@ def test_defaults_are_the_solver_defaults():
     (["-fs", "-1"], "-fs (--f_scale)", "> 0"),
     (["-fs", "nan"], "-fs (--f_scale)", "> 0"),
     (["-fs", "inf"], "-fs (--f_scale)", "> 0"),
+    (["-ot", "0.5"], "-ot (--outlier_threshold)", ">= 1 (sigma)"),
+    (["-ot", "nan"], "-ot (--outlier_threshold)", ">= 1 (sigma)"),
     (["-rgb_sigma", "inf"], "-rgb_sigma (--rgb_sigma)", "> 0 (px)"),
     (["-rgb_sigma", "0"], "-rgb_sigma (--rgb_sigma)", "> 0 (px)"),
     (["-lidar_sigma", "inf"], "-lidar_sigma (--lidar_sigma)", "> 0 (m)"),

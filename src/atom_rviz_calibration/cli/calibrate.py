@@ -4,7 +4,8 @@ The flags of ATOM's calibrate plus a few newer ones, defined once in :mod:`.flag
 (``-ssf`` / ``-csf``) go through the safe selection parser, never ``eval``. Progress is printed,
 and published latched on ``/calibrate/progress`` when a ROS master is up (:mod:`.progress`).
 SIGINT / SIGTERM stop the solver; the best iterate is still written.
-Exit codes: 0 converged, 1 solve failed / unobservable, 2 bad input, 130 stopped.
+Exit codes: 0 converged, 1 failed (solve failed / unobservable / export failed), 2 bad input,
+3 converged with gross residuals left (see optim.verdict), 130 stopped.
 """
 import json
 import os
@@ -16,9 +17,9 @@ from ..config import MODALITIES
 from ..dataset import load_dataset, load_sensor_data, select_collections, select_sensors
 from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
 from ..fileio import atomic_write_bytes
-from ..optim import (Options, build_problem, collection_table, covariance, evaluate, failure_dict, initial_state,
-                     load_truth, optimised_dataset, results_dict, sensor_table, solve, transform_sigmas,
-                     write_dataset, write_urdf)
+from ..optim import (EXIT_CODES, RMS_NOTE, Options, build_problem, calibrate, collection_table, covariance, evaluate,
+                     failure_dict, initial_state, load_truth, optimised_dataset, results_dict, sensor_table,
+                     transform_sigmas, verdict_lines, write_dataset, write_urdf)
 from . import flags
 from .progress import make_progress
 
@@ -58,7 +59,8 @@ def options_from_args(args, dataset):
                    remove_partial_detections=args.remove_partial_detections, sample_residuals=args.sample_residuals,
                    seed=args.sample_seed, noisy_initial_guess=tuple(args.noisy_initial_guess or (0.0, 0.0)),
                    loss=args.loss, f_scale=args.f_scale, max_iterations=args.max_iterations, pattern=args.pattern,
-                   lidar_residual=args.lidar_residual,
+                   lidar_residual=args.lidar_residual, estimate_noise=not args.fixed_noise_sigmas,
+                   reject_outliers=not args.no_outlier_rejection, outlier_threshold=args.outlier_threshold,
                    sensors=sensors, collections=collections)
 
 
@@ -82,7 +84,7 @@ def run(args, progress=None, stop=None):
         truth = load_truth(args.ground_truth, dataset) if args.ground_truth else None
     except AtomError as exc:
         _final(progress, "failed", str(exc))
-        return 2, failure_dict(str(exc))
+        return 2, failure_dict(str(exc), code=2)
     if args.verbose:
         print(f"{len(problem.collections)} collections, sensors {[s.name for s in problem.sensors]}, "
               f"anchored {problem.anchored_sensor}, pattern {problem.pattern_name} "
@@ -90,31 +92,46 @@ def run(args, progress=None, stop=None):
         for c, why in problem.dropped.items():
             print(f"  removed collection {c}: {why}")
     try:
-        result = solve(problem, initial_state(problem), progress=progress, should_stop=stop)
+        outcome = calibrate(problem, initial_state(problem), progress=progress, should_stop=stop)
     except (UnobservableError, CalibrationError) as exc:
         _final(progress, "failed", str(exc))
         return 1, failure_dict(str(exc))
+    problem, result = outcome.problem, outcome.result
     cov, sigma2 = covariance(problem, evaluate(problem, result.state, jac=True), options.loss, options.f_scale)
     blocks = evaluate(problem, result.state, moments=False)  # every residual, for the tables
-    outputs, code = {}, {"converged": 0, "stopped": 130}.get(result.status, 1)
-    try:
-        if args.output_xacro:
-            how = write_urdf(dataset, problem, result.state, args.output_xacro, base_dir=folder)
+    outputs, errors = _export(args, dataset, folder, problem, result.state)
+    res = results_dict(problem, result, blocks, transform_sigmas(problem, cov), truth, outputs,
+                       extra={"residual_variance_factor": sigma2}, outcome=outcome)
+    if errors:  # the estimate may be fine, but what was asked for is not there
+        res["outputs"]["errors"] = errors
+        res.update(status="failed", verdict="failed", exit_code=EXIT_CODES["failed"],
+                   message=res["message"] + "; export failed: " + "; ".join(errors.values()))
+        last = result.history[-1] if result.history else {}
+        _final(progress, "failed", res["message"], result.iterations, last.get("total_error", 0.0),
+               last.get("sensor_rms"), last.get("units"), result.elapsed)
+    return res["exit_code"], res
+
+
+def _export(args, dataset, folder, problem, state):
+    """Write -oj and -ox (each on its own: one failing does not stop the other).
+
+    Returns ``(outputs, errors)``: {"json" / "urdf": absolute path, "urdf_written_as"} and
+    {"json" / "urdf": reason}."""
+    outputs, errors = {}, {}
+    if args.output_json:
+        try:
+            write_dataset(optimised_dataset(dataset, problem, state), args.output_json, folder)
+            outputs["json"] = os.path.abspath(args.output_json)
+        except AtomError as exc:
+            errors["json"] = str(exc)
+    if args.output_xacro:
+        try:
+            how = write_urdf(dataset, problem, state, args.output_xacro, base_dir=folder)
             outputs["urdf"] = os.path.abspath(args.output_xacro)
             outputs["urdf_written_as"] = how  # "edited": the description's text; "expanded": the URDF
-        if args.output_json:
-            write_dataset(optimised_dataset(dataset, problem, result.state), args.output_json, folder)
-            outputs["json"] = os.path.abspath(args.output_json)
-    except AtomError as exc:
-        result.message += f"; export failed: {exc}"
-        code = code or 1
-    res = results_dict(problem, result, blocks, transform_sigmas(problem, cov), truth, outputs,
-                              extra={"residual_variance_factor": sigma2})
-    last = result.history[-1] if result.history else {}
-    if last.get("status") != result.status:  # e.g. stopped: the last record said "running"
-        _final(progress, result.status, result.message, result.iterations, last.get("total_error", 0.0),
-               last.get("sensor_rms"), last.get("units"), result.elapsed)
-    return code, res
+        except AtomError as exc:
+            errors["urdf"] = str(exc)
+    return outputs, errors
 
 
 def main(argv=None):
@@ -132,9 +149,12 @@ def main(argv=None):
         print(sensor_table(res))
         if args.verbose:
             print(collection_table(res))
+        print(RMS_NOTE)
         for w in res.get("warnings", []):
             print(f"warning: {w}")
-        for o in res["outliers"][:10]:
+        for line in verdict_lines(res):
+            print(line)
+        for o in [o for o in res["outliers"] if not o.get("gross")][:10]:
             print(f"outlier: collection {o['collection']} sensor {o['sensor']}: normalised RMS "
                   f"{o['normalised_rms']:.1f} ({o['n_above_3sigma']} of {o['n_residuals']} residuals beyond 3 sigma)")
     print(f"{res['status']}: {res['message']} ({time.monotonic() - t0:.2f} s)",

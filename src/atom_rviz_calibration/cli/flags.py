@@ -181,6 +181,15 @@ FLAGS = (
       "this translation and rotation (random directions, seeded by -ss), to test convergence.",
       (_number("TRANSLATION", "float", "m", 0.1, min=0.0),
        _number("ROTATION", "float", "rad", 0.1745, min=0.0))),
+    F("-nor", "--no_outlier_rejection", "solver", "Keep gross detections: by default a collection x sensor "
+      "detection whose RMS exceeds -ot times its sensor's typical detection RMS is dropped and the problem "
+      "re-solved; with this the result is 'converged with outliers: ...' (exit code 3)."),
+    F("-ot", "--outlier_threshold", "solver", "A detection is gross when its RMS exceeds this many times its "
+      "sensor's typical detection RMS (the median over its detections, in sigmas).",
+      (_number("SIGMAS", "float", "sigma", 10.0, min=1.0),),
+      default=_DEFAULTS.outlier_threshold),
+    F("-fns", "--fixed_noise_sigmas", "noise", "Weight the residuals with -rgb_sigma / -lidar_sigma as given; "
+      "by default they are starting values and each sensor's noise is estimated from its residuals."),
     F("-rgb_sigma", "--rgb_sigma", "noise", "Camera corner noise (one standard deviation).",
       (_number("PX", "float", "px", DEFAULT_SIGMA["rgb"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["rgb"]),
