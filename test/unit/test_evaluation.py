@@ -1,6 +1,7 @@
 """evaluation: errors vs truth and cross-sensor reprojection, on synthetic ground truth."""
 import copy
 
+import numpy as np
 import pytest
 
 from atom_rviz_calibration.optim import evaluation
@@ -35,8 +36,10 @@ def test_true_transforms_give_noise_level_reprojection(synth):
     pairs = {(p["from"], p["to"]): p for p in res["pairs"]}
     cc = pairs[("world_camera", "hand_camera")]
     assert cc["test_n"] > 100 and cc["test_rms_px"] < 1.5  # PnP noise + 0.5 px corner noise
+    assert cc["test_rms_point_px"] == pytest.approx(np.sqrt(2) * cc["test_rms_px"], rel=1e-9)  # per corner, both axes
     lc = pairs[("lidar3d", "world_camera")]
     assert lc["test_n"] > 20 and lc["test_rms_px"] < 4.0   # limit points sit within a beam step of the edge
+    assert lc["test_rms_point_px"] == lc["test_rms_px"]
 
 
 def test_wrong_transforms_show_up(synth):

@@ -36,10 +36,15 @@ def format_report(res):
         rows = [("sensor", "err_t mm", "err_r deg")]
         rows += [(s, _fmt(e["translation_mm"]), _fmt(e["rotation_deg"], 4)) for s, e in res["truth"].items()]
         lines += ["Error vs ground truth", table(rows), ""]
-    rows = [("kind", "from", "to", "test RMS px", "n", "train RMS px", "n")]
-    rows += [(p["kind"], p["from"], p["to"], _fmt(p["test_rms_px"]), str(p["test_n"]), _fmt(p["train_rms_px"]),
+    rows = [("kind", "from", "to", "test RMS coord", "RMS point", "n", "train RMS coord", "RMS point", "n")]
+    rows += [(p["kind"], p["from"], p["to"], _fmt(p["test_rms_px"]) if p["kind"] == "camera-camera" else "-",
+              _fmt(p.get("test_rms_point_px")), str(p["test_n"]),
+              _fmt(p["train_rms_px"]) if p["kind"] == "camera-camera" else "-", _fmt(p.get("train_rms_point_px")),
               str(p["train_n"])) for p in res["pairs"]]
-    lines += [f"Reprojection ({len(res['test'])} test / {len(res['train'])} train collections)", table(rows)]
+    lines += [f"Reprojection, px ({len(res['test'])} test / {len(res['train'])} train collections)", table(rows),
+              "RMS coord: per coordinate, sqrt(mean(dx^2, dy^2)); RMS point: per corner (camera-camera: OpenCV's "
+              "reprojection error, sqrt(mean(dx^2 + dy^2))) or per LiDAR limit point (its image distance to the "
+              "board outline)"]
     return "\n".join(lines)
 
 

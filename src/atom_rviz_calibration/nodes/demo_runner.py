@@ -156,7 +156,7 @@ def phase_calibrate(dataset_path, out_dir, true_urdf):
         cmd += ["-gt", true_urdf]
     say("  " + " ".join(cmd))
     proc = subprocess.run(cmd, stdout=sys.stdout, stderr=sys.stderr, check=False)
-    if proc.returncode != 0:
+    if proc.returncode not in (0, 3):  # 3: converged with gross residuals left; the report says which
         raise RuntimeError(f"calibrate exited with code {proc.returncode}")
     with open(results) as f:
         return urdf_out, json.load(f)
@@ -187,9 +187,14 @@ def main():
         say(f"FAILED: {exc}")
         rospy.signal_shutdown("demo failed")
         sys.exit(1)
-    lines = [f"calibrated URDF: {urdf_out}", f"report: {report}", f"true URDF: {true_urdf or '(unknown)'}"]
+    lines = [f"status: {results.get('status')}", f"calibrated URDF: {urdf_out}", f"report: {report}",
+             f"true URDF: {true_urdf or '(unknown)'}"]
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
     for line in lines:
         print(line, flush=True)
+    if results.get("verdict", results.get("status")) != "converged":
+        say(f"FAILED: {results.get('status')}: {results.get('message', '')}")
+        rospy.signal_shutdown("demo failed")
+        sys.exit(1)
     rospy.signal_shutdown("demo done")

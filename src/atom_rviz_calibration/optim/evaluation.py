@@ -65,8 +65,10 @@ def _intr(dataset, s):
     return cam.intrinsics_from_camera_info(dataset["sensors"][s]["camera_info"], f"sensors.{s}.camera_info")
 
 
-def camera_to_camera(dataset, ckeys, cam_a, cam_b, pattern_name=None):
-    """RMS (px, per axis) of B's corners predicted from A's PnP pose; returns (rms, n_corners)."""
+def camera_to_camera(dataset, ckeys, cam_a, cam_b, pattern_name=None, per_point=False):
+    """RMS (px) of B's corners predicted from A's PnP pose; returns (rms, n_corners). Per
+    coordinate, sqrt(mean(dx^2, dy^2)); with ``per_point`` per corner, sqrt(mean(dx^2 + dy^2))
+    (OpenCV's reprojection error, sqrt(2) times the other)."""
     pname, pattern = _pattern(dataset, pattern_name)
     (ma, va), (mb, vb) = _intr(dataset, cam_a), _intr(dataset, cam_b)
     errs = []
@@ -86,7 +88,7 @@ def camera_to_camera(dataset, ckeys, cam_a, cam_b, pattern_name=None):
     if not errs:
         return None, 0
     e = np.vstack(errs)
-    return float(np.sqrt(np.mean(e * e))), len(e)
+    return float(np.sqrt(np.mean(np.sum(e * e, axis=1)) if per_point else np.mean(e * e))), len(e)
 
 
 def _nearest_on_outline(pattern, xy):
@@ -101,7 +103,8 @@ def _nearest_on_outline(pattern, xy):
 
 
 def lidar_to_camera(dataset, ckeys, lidar, camera, load_data, pattern_name=None):
-    """RMS (px) between projected LiDAR limit points and the projected board outline; (rms, n)."""
+    """RMS (px, per point: image distance) between projected LiDAR limit points and the projected
+    board outline; (rms, n)."""
     pname, pattern = _pattern(dataset, pattern_name)
     model, vec = _intr(dataset, camera)
     sd = dataset["sensors"][lidar]
@@ -138,7 +141,9 @@ def evaluate_calibration(dataset, load_data, truth=None, test_collections=None, 
     dict
         ``{"truth": {sensor: {"translation_mm", "rotation_deg"}}, "test": [...], "train": [...],
         "pairs": [{"kind": "camera-camera"|"lidar-camera", "from", "to", "test_rms_px", "test_n",
-        "train_rms_px", "train_n"}]}``.
+        "train_rms_px", "train_n", "test_rms_point_px", "train_rms_point_px"}]}``: ``*_rms_px`` per
+        coordinate for camera-camera pairs, ``*_rms_point_px`` per corner (OpenCV's convention);
+        lidar-camera figures are image distances per point (both keys).
     """
     keys = sorted(dataset.get("collections") or {})
     if not keys:
@@ -159,6 +164,8 @@ def evaluate_calibration(dataset, load_data, truth=None, test_collections=None, 
                     rms, n = (camera_to_camera(dataset, ks, a, b, pattern_name) if fn else
                               lidar_to_camera(dataset, ks, a, b, load_data, pattern_name)) if ks else (None, 0)
                     row[f"{split}_rms_px"], row[f"{split}_n"] = rms, n
+                    row[f"{split}_rms_point_px"] = (camera_to_camera(dataset, ks, a, b, pattern_name, per_point=True)[0]
+                                                    if fn and ks else rms)
                 pairs.append(row)
     out = {"test": test, "train": train, "pairs": pairs, "truth": None}
     if truth:

@@ -26,27 +26,54 @@ def _split(b, rows):
     return type(b)(b.sensor, b.r[rows], b.ci[rows], pick(b.Jg), b.gcols, pick(b.Jl), pick(b.limit), pick(b.scale))
 
 
+def _kinds(b):
+    """[(kind, rows)] of a block: ``rows`` a bool mask, or None for all of them."""
+    lim = None if isinstance(b, MomentBlock) else getattr(b, "limit", None)
+    if lim is None or not lim.any():
+        return [("main", None)]
+    if lim.all():
+        return [("limit", None)]
+    return [("main", ~lim), ("limit", lim)]
+
+
 def components(blocks):
     """{(sensor, kind): [blocks]}: every sensor's residuals split into its noise components, ``kind``
     "main" (corners; LiDAR / depth board points) and "limit" (LiDAR / depth limit points)."""
     out = {}
     for b in blocks:
-        name = b.sensor.name
-        if isinstance(b, MomentBlock) or getattr(b, "limit", None) is None:
-            out.setdefault((name, "main"), []).append(b)
-            continue
-        if b.limit.all():
-            out.setdefault((name, "limit"), []).append(b)
-        elif not b.limit.any():
-            out.setdefault((name, "main"), []).append(b)
-        else:
-            out.setdefault((name, "main"), []).append(_split(b, ~b.limit))
-            out.setdefault((name, "limit"), []).append(_split(b, b.limit))
+        for kind, rows in _kinds(b):
+            out.setdefault((b.sensor.name, kind), []).append(b if rows is None else _split(b, rows))
     return out
 
 
 def _count(bl):
     return sum(float(np.sum(b.n)) if isinstance(b, MomentBlock) else float(len(b.r)) for b in bl)
+
+
+def _normals(blocks, G, C, loss, k):
+    """{(sensor, kind): Normal} and {(sensor, kind): residual count}. A block's main rows are its
+    whole normal equations minus those of its (few) limit rows, so the big LiDAR blocks are not copied."""
+    parts, counts = {}, {}
+
+    def add(key, ne, n):
+        if key in parts:
+            for f in ("Hgg", "gg", "Hgl", "Hll", "gl"):
+                setattr(parts[key], f, getattr(parts[key], f) + getattr(ne, f))
+        else:
+            parts[key] = ne
+        counts[key] = counts.get(key, 0.0) + n
+    for b in blocks:
+        name, kinds = b.sensor.name, _kinds(b)
+        whole = normal.build([b], G, C, loss, k)
+        if len(kinds) == 1:
+            add((name, kinds[0][0]), whole, _count([b]))
+            continue
+        lim = _split(b, kinds[1][1])
+        ne_lim = normal.build([lim], G, C, loss, k)
+        add((name, "limit"), ne_lim, float(len(lim.r)))
+        add((name, "main"), normal.Normal(*(getattr(whole, f) - getattr(ne_lim, f)
+                                            for f in ("Hgg", "gg", "Hgl", "Hll", "gl"))), float(len(b.r) - len(lim.r)))
+    return parts, counts
 
 
 def redundancy(problem, blocks, loss="linear", k=1.0):
@@ -65,8 +92,7 @@ def redundancy(problem, blocks, loss="linear", k=1.0):
     """
     lay = problem.layout
     G, C = lay.n_global, lay.n_local
-    comp = components(blocks)
-    parts = {key: normal.build(bl, G, C, loss, k) for key, bl in comp.items()}
+    parts, counts = _normals(blocks, G, C, loss, k)
     tot = normal.Normal(*(sum(getattr(ne, f) for ne in parts.values()) for f in ("Hgg", "gg", "Hgl", "Hll", "gl")))
     S, _, Hinv, _ = normal.reduced(tot, 0.0)
     if G:
@@ -75,14 +101,16 @@ def redundancy(problem, blocks, loss="linear", k=1.0):
         Sinv = np.linalg.pinv(Sn, rcond=RCOND, hermitian=True) / np.outer(safe, safe)
     else:
         Sinv = np.zeros((0, 0))
-    E = tot.Hgl @ Hinv if C else np.zeros((0, G, 6))                    # (C, G, 6)
-    D = Hinv + np.einsum("cgi,gh,chj->cij", E, Sinv, E) if C else np.zeros((0, 6, 6))
+    if C:
+        E = tot.Hgl @ Hinv                                   # (C, G, 6)
+        F = np.matmul(Sinv, E)                               # S^-1 E_c
+        D = Hinv + np.matmul(np.swapaxes(E, 1, 2), F)        # (C, 6, 6)
     out = {}
     for key, ne in parts.items():
         share = float(np.sum(Sinv * ne.Hgg))
         if C:
-            share += -2.0 * float(np.einsum("gh,chi,cgi->", Sinv, E, ne.Hgl)) + float(np.einsum("cij,cji->", D, ne.Hll))
-        out[key] = _count(comp[key]) - share
+            share += -2.0 * float(np.sum(F * ne.Hgl)) + float(np.sum(D * np.swapaxes(ne.Hll, 1, 2)))
+        out[key] = counts[key] - share
     return out
 
 
@@ -91,18 +119,20 @@ def weighted_sum_sq(blocks, loss="linear", k=1.0):
     (``sum r^2`` for the linear loss). The limit points' ``limit_factor`` (which only says how many
     of them count as independent) is taken out again."""
     out = {}
-    for key, bl in components(blocks).items():
-        v = 0.0
-        for b in bl:
-            if isinstance(b, MomentBlock):
-                v += float(np.sum(b.sum_sq()))
-                continue
-            s = b.r * b.r
-            w = s if loss == "linear" else normal.rho(s, loss, k)[1] * s
-            if key[1] == "limit":
-                w = w * (b.scale * b.sensor.sigma / b.sensor.sigma_limit) ** 2
-            v += float(np.sum(w))
-        out[key] = v
+    for b in blocks:
+        if isinstance(b, MomentBlock):
+            key = (b.sensor.name, "main")
+            out[key] = out.get(key, 0.0) + float(np.sum(b.sum_sq()))
+            continue
+        s = b.r * b.r
+        w = s if loss == "linear" else normal.rho(s, loss, k)[1] * s
+        for kind, rows in _kinds(b):
+            v = w if rows is None else w[rows]
+            if kind == "limit":
+                f = b.scale if rows is None else b.scale[rows]
+                v = v * (f * b.sensor.sigma / b.sensor.sigma_limit) ** 2
+            key = (b.sensor.name, kind)
+            out[key] = out.get(key, 0.0) + float(np.sum(v))
     return out
 
 
@@ -129,13 +159,17 @@ def robust_sigmas(problem, point_blocks, red):
     per-residual blocks (``evaluate(..., moments=False)``).
     """
     per, count = {}, {}
-    for (name, kind), bl in components(point_blocks).items():
-        if kind != "main":
+    for b in point_blocks:
+        rows = dict(_kinds(b)).get("main", False)
+        if rows is False or isinstance(b, MomentBlock):
             continue
-        for b in bl:
-            cuts = np.flatnonzero(np.diff(b.ci)) + 1
-            per.setdefault(name, []).extend(float(np.sqrt(np.mean(seg ** 2))) for seg in np.split(b.r, cuts) if len(seg))
-            count[name] = count.get(name, 0) + len(b.r)
+        r, ci = (b.r, b.ci) if rows is None else (b.r[rows], b.ci[rows])
+        if not len(r):
+            continue
+        starts = np.r_[0, np.flatnonzero(np.diff(ci)) + 1]
+        name = b.sensor.name
+        per.setdefault(name, []).extend(np.sqrt(np.add.reduceat(r * r, starts) / np.diff(np.r_[starts, len(r)])))
+        count[name] = count.get(name, 0) + len(r)
     out = {}
     for s in problem.sensors:
         r = red.get((s.name, "main"), 0.0)

@@ -42,12 +42,15 @@ def detections(problem, point_blocks, robust=None):
         ref = (robust or {}).get(s.name) or s.sigma
         r = b.r * (s.sigma / ref)            # normalised by the reference sigma
         u = units(b)
-        cuts = np.flatnonzero(np.diff(b.ci)) + 1
-        for seg in np.split(np.arange(len(b.ci)), cuts):
-            nrms = float(np.sqrt(np.mean(r[seg] ** 2)))
-            out.append({"collection": problem.collections[int(b.ci[seg[0]])], "sensor": s.name,
-                        "rms": float(np.sqrt(np.mean(u[seg] ** 2))), "units": s.units, "normalised_rms": nrms,
-                        "n_residuals": int(len(seg)), "n_above_3sigma": int(np.sum(np.abs(r[seg]) > SUSPECT))})
+        starts = np.r_[0, np.flatnonzero(np.diff(b.ci)) + 1]
+        n = np.diff(np.r_[starts, len(b.ci)])
+        nrms = np.sqrt(np.add.reduceat(r * r, starts) / n)
+        rms = np.sqrt(np.add.reduceat(u * u, starts) / n)
+        big = np.add.reduceat((np.abs(r) > SUSPECT).astype(int), starts)
+        for i, c in enumerate(b.ci[starts]):
+            out.append({"collection": problem.collections[int(c)], "sensor": s.name, "rms": float(rms[i]),
+                        "units": s.units, "normalised_rms": float(nrms[i]), "n_residuals": int(n[i]),
+                        "n_above_3sigma": int(big[i])})
     out.sort(key=lambda d: -d["normalised_rms"])
     return out
 
