@@ -190,10 +190,12 @@ FLAGS = (
       default=_DEFAULTS.outlier_threshold),
     F("-fns", "--fixed_noise_sigmas", "noise", "Weight the residuals with -rgb_sigma / -lidar_sigma as given; "
       "by default they are starting values and each sensor's noise is estimated from its residuals."),
-    F("-rgb_sigma", "--rgb_sigma", "noise", "Camera corner noise (one standard deviation).",
+    F("-rgb_sigma", "--rgb_sigma", "noise", "Camera corner noise (one standard deviation): where each "
+      "camera's estimate starts (kept as given with -fns).",
       (_number("PX", "float", "px", DEFAULT_SIGMA["rgb"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["rgb"]),
-    F("-lidar_sigma", "--lidar_sigma", "noise", "LiDAR and depth range noise (one standard deviation).",
+    F("-lidar_sigma", "--lidar_sigma", "noise", "LiDAR and depth range noise (one standard deviation): where "
+      "each sensor's estimate starts (kept as given with -fns).",
       (_number("M", "float", "m", DEFAULT_SIGMA["lidar3d"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["lidar3d"]),
     F("-ox", "--output_xacro", "output", "Write the calibrated robot description (URDF / xacro) here.",
