@@ -22,6 +22,7 @@ from sensor_msgs.msg import Image, JointState, PointCloud2
 from std_srvs.srv import SetBool
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
+from atom_rviz_calibration.dataset import read_pcd
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
 from atom_rviz_calibration.msg import CollectReadiness
@@ -31,17 +32,24 @@ SIM = DemoSim(0)
 STOPS = scenario(20, 0, SIM.pattern)
 
 
-def current_stop(timeout=30.0, settle=1.0):
-    """Index of the stop the arm stands at (waits for one); None on timeout."""
+def stop_of(js):
+    pos = dict(zip(js.name, js.position))
+    return next((i for i, st in enumerate(STOPS) if all(abs(pos.get(n, 1e9) - v) < 1e-6
+                                                         for n, v in st.joints.items())), None)
+
+
+def current_stop(timeout=30.0, settle=1.0, fresh=False):
+    """Index of the stop the arm stands at (waits for one; with ``fresh``, for the next one, so that
+    ``settle`` s later the still period has most of its 4 s left); None on timeout."""
     deadline = time.time() + timeout
+    moved = not fresh
     while time.time() < deadline:
-        js = rospy.wait_for_message("/joint_states", JointState, timeout=5)
-        pos = dict(zip(js.name, js.position))
-        for i, st in enumerate(STOPS):
-            if all(abs(pos.get(n, 1e9) - v) < 1e-6 for n, v in st.joints.items()):
-                time.sleep(settle)  # let every sensor publish a frame of this stop
-                return i
-        time.sleep(0.1)
+        k = stop_of(rospy.wait_for_message("/joint_states", JointState, timeout=5))
+        moved = moved or k is None
+        if k is not None and moved:
+            time.sleep(settle)  # let every sensor publish a still frame of this stop
+            return k
+        time.sleep(0.05)
     return None
 
 
@@ -83,7 +91,7 @@ class TestCollectData(unittest.TestCase):
         """Seed the LiDARs at this stop's board (5 cm off) and save; (stop, response)."""
         # wait for the start of a still period, so the whole save happens within it
         while True:
-            k = current_stop()
+            k = current_stop(fresh=True)
             self.assertIsNotNone(k, "the simulator's arm never stood at a stop")
             st = STOPS[k]
             centre = SIM.board_centre("lidar3d", st.joints, st.T_world_pattern)
@@ -95,6 +103,9 @@ class TestCollectData(unittest.TestCase):
 
     def test_1_save_labels_match_truth(self):
         k, r = self.save_at_stop()
+        # the seed marker follows the board: it sits at the detected centre, not where it was put
+        # (read at once: once the board moves on, the marker follows it)
+        init = rospy.wait_for_message("/data_labeler/update_full", InteractiveMarkerInit, timeout=10)
         self.assertTrue(r.success, r.message)
         self.assertRegex(r.message, r"^saved collection \d{3} at t = \d+\.\d{3} s(, messages \d+ ms apart)? "
                                     r"\(hand_camera: (\d+ corners|not detected), world_camera: .*lidar3d: .*lidar2d: .*\)$")
@@ -116,11 +127,11 @@ class TestCollectData(unittest.TestCase):
         lidar = c["labels"]["pattern_1"]["lidar3d"]
         self.assertTrue(lidar["detected"], r.message)
         self.assertGreaterEqual(len(lidar["idxs"]), 200)
-        # the seed marker follows the board: it sits at the detected centre, not where it was put
-        centre = SIM.board_centre("lidar3d", st.joints, st.T_world_pattern)
-        init = rospy.wait_for_message("/data_labeler/update_full", InteractiveMarkerInit, timeout=10)
+        cloud = read_pcd(os.path.join(rospy.get_param("~output"), c["data"]["lidar3d"]["data_file"]))
+        board = np.column_stack([cloud[a] for a in "xyz"])[lidar["idxs"]]
         p = {m.name: m.pose.position for m in init.markers}["lidar3d"]
-        self.assertLess(np.linalg.norm(np.array([p.x, p.y, p.z]) - centre), 0.05)
+        marker = np.array([p.x, p.y, p.z])
+        self.assertLess(np.linalg.norm(marker - board.mean(axis=0)), 0.02)  # the board points' centroid
         folder = rospy.get_param("~output")
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["hand_camera"]["data_file"])))
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["lidar3d"]["data_file"])))
@@ -150,7 +161,7 @@ class TestCollectData(unittest.TestCase):
         self.assertIn("does not exist", r.message)
 
     def test_3_concurrent_saves_never_corrupt(self):
-        current_stop()
+        current_stop(fresh=True)
         before = set(self.dataset()["collections"])
         results = []
 
@@ -195,9 +206,7 @@ class TestCollectData(unittest.TestCase):
         """Returns once /joint_states differs from every stop (the arm moves)."""
         deadline = time.time() + timeout
         while time.time() < deadline:
-            js = rospy.wait_for_message("/joint_states", JointState, timeout=5)
-            pos = dict(zip(js.name, js.position))
-            if not any(all(abs(pos.get(n, 1e9) - v) < 1e-6 for n, v in st.joints.items()) for st in STOPS):
+            if stop_of(rospy.wait_for_message("/joint_states", JointState, timeout=5)) is None:
                 return
             time.sleep(0.05)
         self.fail("the arm never moved")

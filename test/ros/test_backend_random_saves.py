@@ -2,7 +2,8 @@
 """rostest: Save pressed after seeded random pauses (0.2-1.5 s) on the live demo until ``~saves`` are
 saved. The arm's state at each press comes from /joint_states (at a stop: equal to one of the
 scenario's stops within 1e-6 rad). A press after >= 0.3 s of motion must be refused as moving; a
-press after >= 1.0 s at a stop must be saved; every saved collection's joints are a stop's."""
+press after >= 1.0 s at a stop, with >= 0.7 s of it left (the save judges the frames that follow
+the press), must be saved; every saved collection's joints are a stop's."""
 import collections
 import json
 import shutil
@@ -60,6 +61,7 @@ class TestRandomSaves(unittest.TestCase):
         watch = ArmWatch()
         rng = np.random.default_rng(rospy.get_param("~seed", 0))
         wanted = int(rospy.get_param("~saves", 8))
+        still_time = float(rospy.get_param("~still_time"))
         time.sleep(6.0)  # every sensor labelled
         counts, saved, moving_presses = collections.Counter(), 0, 0
         deadline = time.monotonic() + 180
@@ -74,7 +76,7 @@ class TestRandomSaves(unittest.TestCase):
                 self.assertFalse(r.success, f"saved after {dt:.2f} s of motion: {r.message}")
                 self.assertIn("moving (", r.message)
                 counts["moving: refused"] += 1
-            elif kind == "stop" and dt >= 1.0:
+            elif kind == "stop" and 1.0 <= dt <= still_time - 0.7:
                 self.assertTrue(r.success, f"refused after {dt:.2f} s at a stop: {r.message}")
                 counts["stop: saved"] += 1
             else:
