@@ -8,6 +8,7 @@ X display for the panel (tools/test.sh starts Xvfb). The scratch workspace is
 ``$ATOM_INSTALL_WS`` (default ``.build/install_ws``); its build/ folder is kept between runs, so a
 second run only recompiles what changed.
 """
+import json
 import os
 import re
 import select
@@ -104,10 +105,6 @@ def test_the_python_package_and_messages_come_from_the_install_space(install_spa
     assert module.startswith(install_space + os.sep) and share == SHARE
 
 
-SENSOR_ROW = re.compile(r"^(\w+)\s+(rgb|lidar3d|lidar2d)\s+([\d.]+) (px|m)\s+(\d+)\s+([\d.]+)\s+([\d.]+)\s+"
-                        r"([\d.]+)\s+([\d.]+)\s+(\w+)\s*$", re.M)
-
-
 def test_the_headless_demo_runs_from_the_install_space(install_space, tmp_path):
     """20 collections; each sensor within 10 mm / 0.5 degrees of the truth (the demo reaches about
     a tenth of that)."""
@@ -121,12 +118,15 @@ def test_the_headless_demo_runs_from_the_install_space(install_space, tmp_path):
     assert proc.returncode == 0, text[-3000:]
     assert f"phase 1/4 configuration: {SHARE}/calibration/config.yml" in text
     assert "calibrated URDF:" in text and os.path.isfile(os.path.join(out_dir, "results", "calibrated.urdf"))
-    rows = {m.group(1): m for m in SENSOR_ROW.finditer(text)}
-    assert set(rows) == {"hand_camera", "world_camera", "lidar3d", "lidar2d"}, text[-3000:]
-    for name, m in rows.items():
-        err_t, err_r, verdict = float(m.group(8)), float(m.group(9)), m.group(10)
-        print(f"install-space demo: {name}: error {err_t:.3f} mm, {err_r:.4f} deg ({verdict})")
-        assert err_t < 10.0 and err_r < 0.5 and verdict == "ok", m.group(0)
+    with open(os.path.join(out_dir, "results", "results.json"), encoding="utf-8") as f:
+        results = json.load(f)  # calibrate's -rf file: read the figures, not the printed table
+    assert results["verdict"] == "converged", results["status"]
+    sensors = results["sensors"]
+    assert set(sensors) == {"hand_camera", "world_camera", "lidar3d", "lidar2d"}, text[-3000:]
+    for name, s in sensors.items():
+        err_t, err_r = s["error_translation_mm"], s["error_rotation_deg"]
+        print(f"install-space demo: {name}: error {err_t:.3f} mm, {err_r:.4f} deg")
+        assert err_t < 10.0 and err_r < 0.5, (name, err_t, err_r)
     print(f"install-space demo: {took:.0f} s")
 
 
