@@ -33,7 +33,7 @@ def test_load_v3_normalised(data):
     assert p1 == {"link": "pattern_link", "parent_link": "world", "fixed": False,
                   "pattern_type": "charuco", "dictionary": "DICT_5X5_100",
                   "mesh_file": "package://atom_calibration/meshes/charuco_5X5_800x600.dae",
-                  "border_size": {"x": 0.04, "y": 0.03}, "dimension": {"x": 11, "y": 8},
+                  "border_size": {"x": 0.1, "y": 0.09}, "dimension": {"x": 11, "y": 8},
                   "size": 0.06, "inner_size": 0.045}
     assert p2["border_size"] == {"x": 0.02, "y": 0.02}  # scalar expanded
     assert p2["dictionary"] is None and p2["inner_size"] is None and p2["fixed"] is True
@@ -126,7 +126,7 @@ def good_raw():
                             "modality": "rgb"}},
         "calibration_patterns": {"p": {"link": "pattern_link", "parent_link": "world", "fixed": True,
                                        "pattern_type": "charuco", "dictionary": "DICT_4X4_50",
-                                       "border_size": 0.01, "dimension": {"x": 5, "y": 4},
+                                       "border_size": 0.06, "dimension": {"x": 5, "y": 4},
                                        "size": 0.05, "inner_size": 0.03}},
         "anchored_sensor": "cam", "max_duration_between_msgs": 0.5, "version": 3}
 

@@ -30,12 +30,12 @@ def test_comments_and_key_order_survive_an_edit(data):
     order = list(cfg.raw)
     save_config(cfg, changes={"calibration_patterns.pattern_1.size": 0.07,
                               "sensors.lidar3d.topic_name": "/velodyne_points",
-                              "calibration_patterns.pattern_1.border_size": {"x": 0.05, "y": 0.03}})
+                              "calibration_patterns.pattern_1.border_size": {"x": 0.11, "y": 0.09}})
     after = path.read_text()
     changed = [(a, b) for a, b in zip(before.splitlines(), after.splitlines()) if a != b]
     assert changed == [
         ('    topic_name: "/lidar3d/points"', '    topic_name: "/velodyne_points"'),
-        ('    border_size: { "x": 0.04, "y": 0.03 }  # metres', '    border_size: {"x": 0.05, "y": 0.03}    # metres'),
+        ('    border_size: { "x": 0.10, "y": 0.09 }  # metres', '    border_size: {"x": 0.11, "y": 0.09}    # metres'),
         ("    size: 0.06", "    size: 0.07")]
     assert len(after.splitlines()) == len(before.splitlines())
     assert [l for l in after.splitlines() if l.lstrip().startswith("#")] == \

@@ -23,7 +23,7 @@ import math
 import sys
 import traceback
 
-from ..config import find_package_config, load_config, save_config, schema_lists
+from ..config import MAX_DEPTH, find_package_config, load_config, save_config, schema_lists, shape_problem
 from ..errors import ConfigError
 
 __all__ = ["main", "run"]
@@ -47,15 +47,28 @@ def _parser():
     return parser
 
 
-def _finite(value):
-    """JSON cannot hold NaN/inf (a config may contain .nan, already reported as a problem)."""
+def _jsonable(value, depth=0):
+    """The reply as plain JSON: NaN / inf as text (a config may hold .nan, already reported as a
+    problem), and values YAML tags made (binary, sets, timestamps, tagged scalars) as their text."""
+    if depth > MAX_DEPTH + 4:
+        return "..."
     if isinstance(value, float) and not math.isfinite(value):
         return str(value)
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
     if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite(v) for v in value]
-    return value
+        return {str(k): _jsonable(v, depth + 1) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v, depth + 1) for v in value]
+    if isinstance(value, (bytes, bytearray)):
+        return "!!binary " + value[:60].hex()
+    if isinstance(value, (set, frozenset)) or type(value).__name__ == "CommentedSet":
+        return sorted(str(v) for v in value)
+    tag = getattr(getattr(value, "tag", None), "value", None)
+    text = getattr(value, "value", None)
+    if isinstance(tag, str):
+        return f"{tag} {text}" if text is not None else tag
+    return str(value)
 
 
 def _loaded(cfg):
@@ -66,17 +79,22 @@ def _loaded(cfg):
 def _read_changes(stdin):
     try:
         request = json.load(stdin)
-    except ValueError as exc:
+    except RecursionError:
+        raise _UsageError(f"stdin is nested more than {MAX_DEPTH} levels deep") from None
+    except ValueError as exc:  # JSONDecodeError, and UnicodeDecodeError of a non-UTF-8 stdin
         raise _UsageError(f"stdin is not JSON: {exc}") from None
     if not isinstance(request, dict) or not isinstance(request.get("changes", {}), dict):
         raise _UsageError('stdin must be {"changes": {"dotted.key": value, ...}}')
+    shape = shape_problem(request)
+    if shape:
+        raise _UsageError(f"stdin {shape}")
     return request.get("changes", {})
 
 
 def run(argv, stdin=None):
     """Execute one command; return ``(exit_code, reply_dict)``. Never raises on bad input."""
     code, reply = _run(argv, stdin)
-    return code, _finite(reply)
+    return code, _jsonable(reply)
 
 
 def _run(argv, stdin):
@@ -112,10 +130,11 @@ def main(argv=None):
     with contextlib.redirect_stdout(sys.stderr):  # stray prints (xacro, ...) must not reach stdout
         try:
             code, reply = run(sys.argv[1:] if argv is None else argv)
+            text = json.dumps(reply, allow_nan=False)
         except Exception as exc:  # a bug: still answer in JSON, with the trace on stderr
             traceback.print_exc()
-            code, reply = 3, {"ok": False, "error": f"internal error: {type(exc).__name__}: {exc}"}
-    out.write(json.dumps(reply, allow_nan=False) + "\n")
+            code, text = 3, json.dumps({"ok": False, "error": f"internal error: {type(exc).__name__}: {exc}"})
+    out.write(text + "\n")
     out.flush()
     sys.exit(code)
 

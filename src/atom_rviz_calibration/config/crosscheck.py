@@ -57,6 +57,9 @@ def _check_links(c, data, links, joints, where):
     for s, sensor in data.get("sensors", {}).items():
         for k in ("link", "parent_link", "child_link"):
             check(f"sensors.{s}.{k}", sensor.get(k))
+    for n, pattern in data.get("calibration_patterns", {}).items():
+        if isinstance(pattern, dict):  # the board's own frame is usually not in the description
+            check(f"calibration_patterns.{n}.parent_link", pattern.get("parent_link"))
     for t, tf in data.get("additional_tfs", {}).items():
         for k in ("parent_link", "child_link"):
             check(f"additional_tfs.{t}.{k}", tf.get(k))

@@ -42,6 +42,7 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 from ruamel.yaml.scalarstring import DoubleQuotedScalarString, SingleQuotedScalarString
 
+from .limits import MAX_DEPTH, shape_problem, text_shape_problem
 from .paths import find_package, resolve_path
 from .schema import V2_PATTERN_NAME, plain
 from .crosscheck import check, validate
@@ -125,6 +126,12 @@ def _guess_indent(text):
 
 
 def _parse(text, path):
+    shape = text_shape_problem(text)
+    if shape:
+        raise ConfigError(Problem(path, f"not a calibration config: the YAML {shape}"))
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        raise ConfigError(Problem(path, f"invalid YAML at line {line}: the file holds a NUL character"))
     try:
         raw = _yaml().load(text)
     except MarkedYAMLError as exc:
@@ -133,6 +140,14 @@ def _parse(text, path):
         raise ConfigError(Problem(path, f"invalid YAML at {where}{exc.problem or exc}")) from None
     except YAMLError as exc:
         raise ConfigError(Problem(path, f"invalid YAML: {exc}")) from None
+    except RecursionError:
+        raise ConfigError(Problem(path, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")) from None
+    except Exception as exc:  # noqa: BLE001 - ruamel fails on some tagged values with its own errors
+        raise ConfigError(Problem(path, f"invalid YAML: the parser could not read it ({type(exc).__name__}: "
+                                        f"{str(exc)[:200]}); check tags such as !!float and quoting")) from None
+    shape = shape_problem(raw)
+    if shape:
+        raise ConfigError(Problem(path, f"not a calibration config: the YAML {shape}"))
     if raw is None:
         raise ConfigError(Problem(path, "the file is empty; expected a calibration config mapping"))
     if not isinstance(raw, CommentedMap):
@@ -308,7 +323,7 @@ def _keep_unchanged_lines(original, dumped, raw):
     text = "".join(out)
     try:
         same = YAML(typ="safe").load(text) == plain(raw)  # libyaml: fast, plain types
-    except YAMLError:
+    except Exception:  # noqa: BLE001 - any failure to re-read it: keep ruamel's own dump
         same = False
     return text if same else dumped
 

@@ -6,10 +6,9 @@ links present in the robot description). Problem keys are dotted keys of the *no
 version-2 file's singular ``calibration_pattern.size`` is reported as
 ``calibration_patterns.pattern_1.size`` (the name the panel and the save changes use).
 """
-import difflib
-import math
-
+from .checker import Checker, describe, is_number, suggest
 from .paths import resolve_path
+from .pattern_schema import ARUCO_DICTIONARIES, check_pattern
 from ..errors import ConfigError, Problem
 
 __all__ = ["normalise", "infer_modality", "plain", "suggest", "Checker", "MODALITIES", "IMAGE_MODALITIES",
@@ -21,11 +20,6 @@ MSG_TYPES = {"rgb": "Image", "depth": "Image", "lidar3d": "PointCloud2", "lidar2
 IMAGE_MODALITIES = tuple(m for m in MODALITIES if MSG_TYPES[m] == "Image")  # cameras (rgb, depth)
 LIDAR_MODALITIES = tuple(m for m in MODALITIES if MSG_TYPES[m] != "Image")  # scanners (3D, 2D)
 PATTERN_TYPES = ("chessboard", "charuco")
-# OpenCV's predefined ArUco dictionaries (cv2.aruco.DICT_*), in OpenCV's order; present in every
-# OpenCV from 3.4 on, so a config valid here detects with the user's OpenCV.
-ARUCO_DICTIONARIES = tuple(f"DICT_{s}X{s}_{n}" for s in (4, 5, 6, 7) for n in (50, 100, 250, 1000)) + (
-    "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
-    "DICT_APRILTAG_36h11")
 V2_PATTERN_NAME = "pattern_1"
 JOINT_PARAMS = ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch", "origin_yaw",
                 "position_bias")
@@ -33,9 +27,9 @@ TOP_KEYS = ("description_file", "bag_file", "world_link", "sensors", "additional
             "calibration_patterns", "calibration_pattern", "anchored_sensor",
             "max_duration_between_msgs", "package_name", "version")
 SENSOR_KEYS = ("link", "parent_link", "child_link", "topic_name", "modality", "throttle")
-PATTERN_KEYS = ("link", "parent_link", "fixed", "pattern_type", "dictionary", "mesh_file",
-                "border_size", "dimension", "size", "inner_size")
 DERIVED_KEYS = ("description_path", "bag_path")  # present in normalised data, not in files
+#: Lowest accepted ``throttle`` (Hz): slower, a sensor's newest label is too old for any collection.
+MIN_THROTTLE = 0.1
 
 
 # Name fragments -> modality, tried in this order ("camera/depth/image" is depth, not rgb).
@@ -67,77 +61,6 @@ def plain(value):
     if isinstance(value, str):
         return str(value)
     return value
-
-
-def _got(value):
-    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
-             dict: "a mapping", list: "a list", type(None): "nothing"}
-    kind = next((k for t, k in kinds.items() if isinstance(value, t)), type(value).__name__)
-    return "nothing" if value is None else f"{value!r} ({kind})"
-
-
-def suggest(word, choices):
-    """`` (did you mean 'x'?)`` for the choice closest to ``word``, or "" when none is close."""
-    close = difflib.get_close_matches(str(word), list(choices), n=1)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
-def _is_number(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
-class Checker:
-    """Collects problems while reading values out of one mapping."""
-
-    def __init__(self, problems):
-        self.problems = problems
-
-    def add(self, key, message):
-        self.problems.append(Problem(key, message))
-
-    def unknown(self, mapping, allowed, prefix):
-        for k in mapping:
-            if k not in allowed:
-                self.add(f"{prefix}{k}", f"unknown key{suggest(k, allowed)}; expected one of: "
-                                         + ", ".join(a for a in allowed if a != "calibration_pattern"))
-
-    def string(self, mapping, name, key, required=True):
-        """Non-empty string, or None when absent/empty and not required."""
-        value = mapping.get(name)
-        if value is None or value == "":
-            if required:
-                self.add(key, "missing required key; expected a non-empty string"
-                         if name not in mapping else f"expected a non-empty string, got {_got(value)}")
-            return None
-        if not isinstance(value, str):
-            self.add(key, f"expected a string, got {_got(value)}")
-        return value
-
-    def number(self, mapping, name, key, required=True, minimum=None, strict=False):
-        """Finite number (int or float, not bool) >= / > minimum; None when absent."""
-        value = mapping.get(name)
-        if value is None or value == "":
-            if required:
-                self.add(key, "missing required key; expected a number" if name not in mapping
-                         else f"expected a number, got {_got(value)}")
-            return None
-        if not _is_number(value) or not math.isfinite(value):
-            self.add(key, f"expected a finite number, got {_got(value)}")
-            return value
-        if minimum is not None and (value <= minimum if strict else value < minimum):
-            self.add(key, f"expected a number {'>' if strict else '>='} {minimum}, got {value}")
-        return float(value)
-
-    def mapping(self, parent, name, key, required=True):
-        value = parent.get(name)
-        if value is None:
-            if required:
-                self.add(key, "missing required key; expected a mapping")
-            return {}
-        if not isinstance(value, dict):
-            self.add(key, f"expected a mapping, got {_got(value)}")
-            return {}
-        return value
 
 
 def infer_modality(sensor, msg_type_lookup=None):
@@ -178,10 +101,11 @@ def infer_modality(sensor, msg_type_lookup=None):
 def _sensor(c, name, raw, msg_type_lookup):
     p = f"sensors.{name}."
     if not isinstance(raw, dict):
-        c.add(f"sensors.{name}", f"expected a mapping of {', '.join(SENSOR_KEYS)}, got {_got(raw)}")
+        c.add(f"sensors.{name}", f"expected a mapping of {', '.join(SENSOR_KEYS)}, got {describe(raw)}")
         raw = {}
     c.unknown(raw, SENSOR_KEYS, p)
-    out = {k: c.string(raw, k, p + k) for k in ("link", "parent_link", "child_link", "topic_name")}
+    out = {k: c.frame(raw, k, p + k) for k in ("link", "parent_link", "child_link")}
+    out["topic_name"] = c.topic(raw, "topic_name", p + "topic_name")
     modality = raw.get("modality")
     if modality is None or modality == "":
         modality, note = infer_modality(raw, msg_type_lookup)
@@ -189,77 +113,12 @@ def _sensor(c, name, raw, msg_type_lookup):
             c.add(p + "modality", "cannot be inferred from the topic's message type or the topic/link "
                                   f"names{note}; set it to one of: {', '.join(MODALITIES)}")
     elif modality not in MODALITIES:
-        c.add(p + "modality", f"unknown modality {_got(modality)}; expected one of: {', '.join(MODALITIES)}")
+        c.add(p + "modality", f"unknown modality {describe(modality)}; expected one of: {', '.join(MODALITIES)}")
     out["modality"] = modality
-    out["throttle"] = c.number(raw, "throttle", p + "throttle", required=False, minimum=0, strict=True)
-    return out
-
-
-def _xy(c, value, key, integer):
-    """Read {x, y}; integer=True for the corner counts (positive integers)."""
-    out = {}
-    for axis in ("x", "y"):
-        v = value.get(axis)
-        if integer:
-            ok = _is_number(v) and math.isfinite(v) and float(v).is_integer() and v > 0
-            if not ok:
-                c.add(f"{key}.{axis}", f"expected a positive integer (inner corners), got {_got(v)}")
-            out[axis] = int(v) if ok else v
-        else:
-            ok = _is_number(v) and math.isfinite(v) and v >= 0
-            if not ok:
-                c.add(f"{key}.{axis}", f"expected a number >= 0 (metres), got {_got(v)}")
-            out[axis] = float(v) if ok else v
-    extra = [k for k in value if k not in ("x", "y")]
-    if extra:
-        c.add(key, f"unknown keys {extra}; expected only x and y")
-    return out
-
-
-def _pattern(c, name, raw):
-    p = f"calibration_patterns.{name}."
-    if not isinstance(raw, dict):
-        c.add(p[:-1], f"expected a mapping of {', '.join(PATTERN_KEYS)}, got {_got(raw)}")
-        raw = {}
-    c.unknown(raw, PATTERN_KEYS, p)
-    out = {k: c.string(raw, k, p + k) for k in ("link", "parent_link")}
-    out["fixed"] = raw.get("fixed")
-    if not isinstance(out["fixed"], bool):
-        c.add(p + "fixed", ("missing required key; " if "fixed" not in raw else "")
-              + f"expected true or false, got {_got(out['fixed'])}")
-    ptype = out["pattern_type"] = raw.get("pattern_type")
-    if ptype not in PATTERN_TYPES:
-        c.add(p + "pattern_type", f"expected one of: {', '.join(PATTERN_TYPES)}, got {_got(ptype)}")
-    charuco = ptype == "charuco"
-    out["dictionary"] = c.string(raw, "dictionary", p + "dictionary", required=charuco)
-    if charuco and isinstance(out["dictionary"], str) and out["dictionary"] not in ARUCO_DICTIONARIES:
-        c.add(p + "dictionary", f"unknown ArUco dictionary {out['dictionary']!r}"
-              f"{suggest(out['dictionary'], ARUCO_DICTIONARIES)}; expected one of: "
-              + ", ".join(ARUCO_DICTIONARIES))
-    out["mesh_file"] = c.string(raw, "mesh_file", p + "mesh_file", required=False)
-    border = raw.get("border_size")
-    if _is_number(border):
-        border = {"x": border, "y": border}
-    if isinstance(border, dict):
-        out["border_size"] = _xy(c, border, p + "border_size", integer=False)
-    else:
-        c.add(p + "border_size", ("missing required key; " if border is None else "")
-              + f"expected a number or {{x: .., y: ..}} in metres, got {_got(border)}")
-        out["border_size"] = border
-    dim = raw.get("dimension")
-    if isinstance(dim, dict):
-        out["dimension"] = _xy(c, dim, p + "dimension", integer=True)
-    else:
-        c.add(p + "dimension", ("missing required key; " if dim is None else "")
-              + f"expected {{x: <int>, y: <int>}} (inner corners), got {_got(dim)}")
-        out["dimension"] = dim
-    out["size"] = c.number(raw, "size", p + "size", minimum=0, strict=True)
-    out["inner_size"] = c.number(raw, "inner_size", p + "inner_size", required=charuco, minimum=0,
-                                 strict=True)
-    if charuco and _is_number(out["size"]) and _is_number(out["inner_size"]) \
-            and 0 < out["size"] <= out["inner_size"]:
-        c.add(p + "inner_size", f"the marker ({out['inner_size']}) must be smaller than the "
-                                f"square (size {out['size']})")
+    rate = out["throttle"] = c.number(raw, "throttle", p + "throttle", required=False, minimum=0, strict=True)
+    if isinstance(rate, float) and 0 < rate < MIN_THROTTLE:
+        c.add(p + "throttle", f"{rate:g} Hz would label the sensor once every {1 / rate:.3g} s; expected at "
+                              f"least {MIN_THROTTLE:g} Hz (or no throttle)")
     return out
 
 
@@ -268,10 +127,18 @@ def _links_section(c, section, raw, fields):
     for name, entry in raw.items():
         p = f"{section}.{name}"
         if not isinstance(entry, dict):
-            c.add(p, f"expected a mapping with {', '.join(fields)}, got {_got(entry)}")
+            c.add(p, f"expected a mapping with {', '.join(fields)}, got {describe(entry)}")
             continue
         c.unknown(entry, fields, p + ".")
         out[str(name)] = plain(entry)
+    return out
+
+
+def _additional_tfs(c, raw):
+    out = _links_section(c, "additional_tfs", raw, ("parent_link", "child_link"))
+    for name, entry in out.items():
+        for k in ("parent_link", "child_link"):
+            c.frame(entry, k, f"additional_tfs.{name}.{k}")
     return out
 
 
@@ -281,7 +148,7 @@ def _joints(c, raw):
         params = entry.get("params_to_calibrate")
         key = f"joints.{name}.params_to_calibrate"
         if not isinstance(params, list) or any(q not in JOINT_PARAMS for q in params):
-            c.add(key, f"expected a list drawn from {', '.join(JOINT_PARAMS)}, got {_got(params)}")
+            c.add(key, f"expected a list drawn from {', '.join(JOINT_PARAMS)}, got {describe(params)}")
     return out
 
 
@@ -301,8 +168,8 @@ def _form(c, raw):
         c.add("calibration_pattern", "both calibration_pattern (version 2) and calibration_patterns "
                                      "(version 3) are set; keep only one")
     version = raw.get("version", 2 if has_v2 and not has_v3 else 3)
-    if not _is_number(version) or version not in (2, 3):
-        c.add("version", f"expected 2 or 3, got {_got(version)}")
+    if not is_number(version) or version not in (2, 3):
+        c.add("version", f"expected 2 or 3, got {describe(version)}")
         version = 3
     version = int(version)
     if version == 3 and has_v2 and not has_v3:
@@ -333,7 +200,7 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
     problems = []
     c = Checker(problems)
     if not isinstance(raw, dict):
-        raise ConfigError(Problem("config", f"expected a mapping at the top level, got {_got(raw)}"))
+        raise ConfigError(Problem("config", f"expected a mapping at the top level, got {describe(raw)}"))
     raw = plain(raw)  # ruamel scalars (quoted strings, ScalarFloat) -> str, float, ...
     c.unknown(raw, TOP_KEYS, "")
     version, singular = _form(c, raw)
@@ -343,10 +210,10 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
                                      package_resolver)
     data["bag_file"] = c.string(raw, "bag_file", "bag_file", required=False)
     data["bag_path"] = _path(c, data["bag_file"], "bag_file", base_dir, package_resolver)
-    data["world_link"] = c.string(raw, "world_link", "world_link")
+    data["world_link"] = c.frame(raw, "world_link", "world_link")
     data["anchored_sensor"] = c.string(raw, "anchored_sensor", "anchored_sensor", required=False)
     duration = c.number(raw, "max_duration_between_msgs", "max_duration_between_msgs", minimum=0)
-    if _is_number(duration) and version == 2:
+    if is_number(duration) and version == 2:
         duration = duration / 1000.0  # version 2 writes milliseconds
     data["max_duration_between_msgs"] = duration
     data["package_name"] = c.string(raw, "package_name", "package_name", required=False)
@@ -361,8 +228,7 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
         patterns = c.mapping(raw, "calibration_patterns", "calibration_patterns")
         if "calibration_patterns" in raw and isinstance(raw["calibration_patterns"], dict) and not patterns:
             c.add("calibration_patterns", "expected at least one pattern")
-    data["calibration_patterns"] = {str(n): _pattern(c, n, p) for n, p in patterns.items()}
-    data["additional_tfs"] = _links_section(c, "additional_tfs", c.mapping(
-        raw, "additional_tfs", "additional_tfs", required=False), ("parent_link", "child_link"))
+    data["calibration_patterns"] = {str(n): check_pattern(c, n, p, PATTERN_TYPES) for n, p in patterns.items()}
+    data["additional_tfs"] = _additional_tfs(c, c.mapping(raw, "additional_tfs", "additional_tfs", required=False))
     data["joints"] = _joints(c, c.mapping(raw, "joints", "joints", required=False))
     return data, problems

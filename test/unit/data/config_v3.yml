@@ -51,7 +51,7 @@ calibration_patterns:
     pattern_type: "charuco"
     dictionary: "DICT_5X5_100"
     mesh_file: "package://atom_calibration/meshes/charuco_5X5_800x600.dae"
-    border_size: { "x": 0.04, "y": 0.03 }  # metres
+    border_size: { "x": 0.10, "y": 0.09 }  # metres
     dimension: { "x": 11, "y": 8 }          # inner corners
     size: 0.06
     inner_size: 0.045
