@@ -5,24 +5,16 @@ finite number, got 'abc'``.
 import math
 import os
 
-from ..config import MODALITIES
+from .sections import check_calibration_config, check_scan, check_sensor, finite as _finite, got as _got
 
 __all__ = ["check_dataset", "check_collection", "MAX_ERRORS"]
 
 MAX_ERRORS = 30
-
-
-def _got(value):
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _finite(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+MAX_INDEX = 2 ** 31  # a point / corner index above this is not one (no cloud holds 2 billion points)
 
 
 def _index(v):
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+    return isinstance(v, int) and not isinstance(v, bool) and 0 <= v < MAX_INDEX
 
 
 class _Errors(list):
@@ -130,10 +122,13 @@ def check_collection(key, collection, sensors, folder=None):
             continue
         name = entry.get("data_file")
         if name is not None:
-            if not isinstance(name, str) or not name or os.path.basename(name) != name:
+            if not isinstance(name, str) or not name or os.path.basename(name) != name \
+                    or name in (".", "..") or "\x00" in name:
                 err.add(f"{d}.data_file", f"expected a plain file name, got {_got(name)}")
             elif folder is not None and not os.path.isfile(os.path.join(folder, name)):
                 err.add(f"{d}.data_file", f"side file '{name}' not found in {folder}")
+        elif "ranges" in entry:
+            check_scan(err, d, entry)
     if "labels" in collection:
         _check_labels(err, where, collection["labels"], sensors, data)
     if "transforms" in collection:
@@ -160,11 +155,12 @@ def check_dataset(dataset, folder=None):
         return err
     sensors = dataset["sensors"]
     for name, sensor in sensors.items():
-        if not isinstance(sensor, dict):
-            err.add(f"sensors.{name}", f"expected an object, got {_got(sensor)}")
-        elif sensor.get("modality") not in MODALITIES:
-            err.add(f"sensors.{name}.modality", f"expected one of {', '.join(MODALITIES)}, "
-                                                f"got {_got(sensor.get('modality'))}")
+        check_sensor(err, name, sensor)
+    if "calibration_config" in dataset:
+        check_calibration_config(err, dataset["calibration_config"])
+    for part in ("_metadata", "patterns"):
+        if part in dataset and not isinstance(dataset[part], dict):
+            err.add(part, f"expected an object, got {_got(dataset[part])}")
     total = list(err)
     for key in sorted(dataset["collections"], key=lambda k: (len(k), k)):
         if not key.isdigit():

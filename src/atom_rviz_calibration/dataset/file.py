@@ -18,8 +18,8 @@ from .check import check_dataset
 from .files import check_side_file_name, read_image, read_pcd
 from .selection import describe_keys
 
-__all__ = ["DATASET_FILE", "DATASET_VERSION", "collection_key", "dataset_folder", "dataset_file", "load_dataset",
-           "save_dataset", "load_sensor_data", "dumps"]
+__all__ = ["DATASET_FILE", "DATASET_VERSION", "MAX_DEPTH", "collection_key", "dataset_folder", "dataset_file",
+           "load_dataset", "save_dataset", "load_sensor_data", "dumps", "too_deep"]
 
 DATASET_FILE = "dataset.json"
 DATASET_VERSION = "3.0"
@@ -74,6 +74,8 @@ def load_dataset(path, check_files=False):
         raise DatasetError(f"cannot read dataset {file}: {exc}") from None
     try:
         dataset = json.loads(text)
+    except RecursionError:
+        raise DatasetError(f"{file}: not a dataset: its JSON is nested more than {MAX_DEPTH} levels deep") from None
     except json.JSONDecodeError as exc:
         ends_early = exc.pos >= len(text.rstrip()) or exc.msg.startswith("Unterminated string")
         hint = " (the file ends early: truncated?)" if ends_early else ""
@@ -81,10 +83,36 @@ def load_dataset(path, check_files=False):
             hint += f"; the previous version is in {file}.bak"
         raise DatasetError(f"{file}: invalid JSON at line {exc.lineno}, column {exc.colno}: "
                            f"{exc.msg}{hint}") from None
+    deep = too_deep(dataset)
+    if deep:
+        raise DatasetError(f"{file}: not a dataset: {deep} is nested more than {MAX_DEPTH} levels deep")
     errors = check_dataset(dataset, os.path.dirname(file) if check_files else None)
     if errors:
         raise DatasetError(f"{file}: " + ("\n  ".join(errors) if len(errors) > 1 else errors[0]))
     return dataset
+
+
+#: Deepest nesting a dataset may have (dataset.json itself: 7 levels); deeper is garbage that would
+#: overflow the recursion of every copy and writer.
+MAX_DEPTH = 32
+_LEAVES = {int, float, str, bool, type(None)}
+
+
+def too_deep(tree, limit=MAX_DEPTH):
+    """Dotted key of the first value nested more than ``limit`` levels deep, or None (iterative)."""
+    stack = [(tree, 1, "")]
+    while stack:
+        node, depth, where = stack.pop()
+        if depth > limit:
+            return where or "the top level"
+        values = node.items() if isinstance(node, dict) else enumerate(node)
+        if set(map(type, node.values() if isinstance(node, dict) else node)) <= _LEAVES:
+            continue  # lists of numbers (ranges, indices): nothing below
+        for k, v in values:
+            if isinstance(v, (dict, list)):
+                stack.append((v, depth + 1, f"{where}[{k}]" if isinstance(k, int) else
+                              (f"{where}.{k}" if where else str(k))))
+    return None
 
 
 def _json_default(obj):
@@ -128,8 +156,14 @@ def dumps(dataset, indent=None):
     """
     try:
         return json.dumps(dataset, allow_nan=False, default=_json_default, indent=indent)
+    except RecursionError:
+        raise DatasetError(f"cannot save {too_deep(dataset) or '?'}: nested more than {MAX_DEPTH} levels "
+                           "deep") from None
     except (ValueError, TypeError):
-        where, what = _find_bad(dataset) or ("?", "a value JSON cannot hold")
+        try:
+            where, what = _find_bad(dataset) or ("?", "a value JSON cannot hold")
+        except RecursionError:
+            where, what = too_deep(dataset) or "?", f"nested more than {MAX_DEPTH} levels deep"
         raise DatasetError(f"cannot save {where}: {what}") from None
 
 

@@ -21,7 +21,7 @@ _PCD_TYPES = {("F", 4): "f4", ("F", 8): "f8", ("U", 1): "u1", ("U", 2): "u2", ("
 def check_side_file_name(filename):
     """A side file is a plain name inside the dataset folder (no folders, no ``..``)."""
     if not isinstance(filename, str) or not filename or os.path.basename(filename) != filename \
-            or filename in (".", ".."):
+            or filename in (".", "..") or "\x00" in filename:
         raise DatasetError(f"side file name {filename!r} must be a plain file name in the dataset folder")
     return filename
 

@@ -10,8 +10,10 @@ import numpy as np
 
 from ..errors import DatasetError
 from . import file as ds
+from .file import MAX_DEPTH, too_deep
 from .check import check_collection
 from .files import check_side_file_name, write_image, write_pcd
+from .sections import got
 from .selection import describe_keys
 
 __all__ = ["DatasetStore"]
@@ -51,11 +53,20 @@ class DatasetStore:
     """
 
     def __init__(self, folder, config_data, sensors, patterns=None):
+        if not isinstance(folder, str) or not folder or "\x00" in folder:
+            raise DatasetError(f"dataset folder: expected a path, got {got(folder)}")
         self.folder = os.path.abspath(folder)
-        os.makedirs(self.folder, exist_ok=True)
+        try:
+            os.makedirs(self.folder, exist_ok=True)
+            self._remove_stale_temp_files()
+        except OSError as exc:
+            what = "is not a folder" if isinstance(exc, (FileExistsError, NotADirectoryError)) else \
+                f"cannot be created or read ({exc.strerror or exc})"
+            raise DatasetError(f"dataset folder {self.folder} {what}") from None
+        if not os.access(self.folder, os.W_OK | os.X_OK):
+            raise DatasetError(f"dataset folder {self.folder} is not writable")
         self.path = os.path.join(self.folder, ds.DATASET_FILE)
         self.lock = threading.RLock()
-        self._remove_stale_temp_files()
         if os.path.exists(self.path):
             dataset = ds.load_dataset(self.path)
             dataset["sensors"] = {**dataset["sensors"], **copy.deepcopy(sensors)}
@@ -123,13 +134,21 @@ class DatasetStore:
 
     def _prepare(self, key, data, labels, transforms, joints, side_files):
         """The collection as plain JSON data with ``{key}`` substituted, and its side files."""
-        if isinstance(data, dict):
-            data = {s: _finite_scan(e) for s, e in data.items()}
+        for what, value, kind in (("data", data, "{sensor: message}"), ("labels", labels, "{pattern: {sensor: label}}"),
+                                  ("transforms", transforms, "{'parent-child': {trans, quat}}"),
+                                  ("joints", joints or {}, "{joint: {position}}"),
+                                  ("side_files", side_files or {}, "{file name: array}")):
+            if not isinstance(value, dict):
+                raise DatasetError(f"collection '{key}': {what}: expected {kind}, got {got(value)}")
+        data = {s: _finite_scan(e) for s, e in data.items()}
         try:
             collection = json.loads(ds.dumps({"data": data, "labels": labels,
                                               "transforms": transforms, "joints": joints or {}}))
         except DatasetError as exc:  # NaN or a non-JSON value, named by key
             raise DatasetError(f"collection '{key}': {exc}") from None
+        deep = too_deep(collection)
+        if deep:
+            raise DatasetError(f"collection '{key}': {deep} is nested more than {MAX_DEPTH} levels deep")
         for entry in collection["data"].values():
             if isinstance(entry, dict) and isinstance(entry.get("data_file"), str):
                 entry["data_file"] = entry["data_file"].replace(KEY_PLACEHOLDER, key)
@@ -221,9 +240,18 @@ class DatasetStore:
             collections = self._dataset["collections"]
             if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
                 key = ds.collection_key(key)
-            if key not in collections:
-                raise DatasetError(f"collection '{key}' does not exist; existing: "
-                                   f"{describe_keys(collections)}")
+            if not isinstance(key, str) or key not in collections:
+                raise DatasetError(f"collection {got(key) if not isinstance(key, str) else repr(key)} does not "
+                                   f"exist; existing: {describe_keys(collections)}")
+            # everything that can refuse comes before dataset.json is rewritten
+            files = []
+            for sensor, entry in (collections[key].get("data") or {}).items():
+                name = entry.get("data_file") if isinstance(entry, dict) else None
+                if name is not None:
+                    try:
+                        files.append(check_side_file_name(name))
+                    except DatasetError as exc:
+                        raise DatasetError(f"collection '{key}' not deleted: data.{sensor}.data_file: {exc}") from None
             removed = collections.pop(key)
             try:
                 self.save()
@@ -231,9 +259,8 @@ class DatasetStore:
                 collections[key] = removed
                 raise
             still_used = self._referenced_files()
-            for entry in removed.get("data", {}).values():
-                name = entry.get("data_file") if isinstance(entry, dict) else None
-                if name and name not in still_used:
+            for name in files:
+                if name not in still_used:
                     _remove(os.path.join(self.folder, name))
             return key
 
