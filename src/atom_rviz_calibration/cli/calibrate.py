@@ -4,22 +4,25 @@ The flags of ATOM's calibrate plus a few newer ones, defined once in :mod:`.flag
 (``-ssf`` / ``-csf``) go through the safe selection parser, never ``eval``. Progress is printed,
 and published latched on ``/calibrate/progress`` when a ROS master is up (:mod:`.progress`).
 SIGINT / SIGTERM stop the solver; the best iterate is still written.
-Exit codes: 0 converged, 1 solve failed / unobservable, 2 bad input, 130 stopped.
+Exit codes: 0 converged, 1 solve failed / unobservable, 2 bad input, 3 internal error, 130 stopped.
 """
 import json
 import os
 import signal
 import sys
 import time
+import traceback
 
 from ..config import MODALITIES
-from ..dataset import load_dataset, load_sensor_data, select_collections, select_sensors
+from ..dataset import select_collections, select_sensors
 from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
 from ..fileio import atomic_write_bytes
 from ..optim import (Options, build_problem, collection_table, covariance, evaluate, failure_dict, initial_state,
-                     load_truth, optimised_dataset, results_dict, sensor_table, solve, transform_sigmas,
+                     optimised_dataset, results_dict, sensor_table, solve, transform_sigmas,
                      write_dataset, write_urdf)
+from ..optim.camera import CameraModelError
 from . import flags
+from .loading import read_dataset, read_truth
 from .progress import make_progress
 
 
@@ -35,14 +38,7 @@ def parse_args(argv):
 
 def _load(path):
     """(dataset dict, folder, load_data callable) of the dataset file at ``path``."""
-    if not os.path.isfile(path):
-        raise DatasetError(f"-json: dataset file '{path}' does not exist")
-    d = load_dataset(path)
-    folder = os.path.dirname(os.path.abspath(path))
-
-    def load_data(ckey, sensor):
-        return load_sensor_data(folder, d, ckey, sensor)
-    return d, folder, load_data
+    return read_dataset(path)
 
 
 def options_from_args(args, dataset):
@@ -63,8 +59,13 @@ def options_from_args(args, dataset):
 
 
 def _write_results(path, res):
+    """Write the results JSON (creating its folder); an OSError names the flag and the path."""
     if path:
-        atomic_write_bytes(os.path.abspath(path), json.dumps(res, indent=1).encode())
+        try:
+            os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+            atomic_write_bytes(os.path.abspath(path), json.dumps(res, indent=1, default=str).encode())
+        except (OSError, ValueError) as exc:
+            raise OSError(f"-rf (--results_file): cannot write '{path}': {exc}") from None
 
 
 def _final(progress, status, message, it=0, total=0.0, rms=None, units=None, elapsed=0.0):
@@ -79,8 +80,8 @@ def run(args, progress=None, stop=None):
         dataset, folder, load_data = _load(args.json_file)
         options = options_from_args(args, dataset)
         problem = build_problem(dataset, load_data, options)
-        truth = load_truth(args.ground_truth, dataset) if args.ground_truth else None
-    except AtomError as exc:
+        truth = read_truth(args.ground_truth, dataset) if args.ground_truth else None
+    except (AtomError, CameraModelError) as exc:  # bad input: one message naming what is wrong
         _final(progress, "failed", str(exc))
         return 2, failure_dict(str(exc))
     if args.verbose:
@@ -118,16 +119,22 @@ def run(args, progress=None, stop=None):
 
 
 def main(argv=None):
-    args = parse_args(sys.argv[1:] if argv is None else argv)
     stopped = {"flag": False}
 
     def on_signal(signum, frame):  # noqa: ARG001
         stopped["flag"] = True
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in (signal.SIGINT, signal.SIGTERM):  # from here on a signal ends the run with its results written
         signal.signal(sig, on_signal)
+    args = parse_args(sys.argv[1:] if argv is None else argv)
     t0 = time.monotonic()
     progress = make_progress(args)
-    code, res = run(args, progress=progress, stop=lambda: stopped["flag"])
+    try:
+        code, res = run(args, progress=progress, stop=lambda: stopped["flag"])
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, and the -rf file
+        if args.verbose:
+            traceback.print_exc()
+        code, res = 3, failure_dict(f"internal error (please report it): {type(exc).__name__}: {exc}")
+        _final(progress, "failed", res["message"])
     if res.get("sensors"):
         print(sensor_table(res))
         if args.verbose:
@@ -139,7 +146,11 @@ def main(argv=None):
                   f"{o['normalised_rms']:.1f} ({o['n_above_3sigma']} of {o['n_residuals']} residuals beyond 3 sigma)")
     print(f"{res['status']}: {res['message']} ({time.monotonic() - t0:.2f} s)",
           file=sys.stdout if code == 0 else sys.stderr)
-    _write_results(args.results_file, res)
+    try:
+        _write_results(args.results_file, res)
+    except OSError as exc:
+        print(f"calibrate: {exc}", file=sys.stderr)
+        code = code or 1
     return code
 
 

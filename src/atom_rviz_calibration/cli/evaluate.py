@@ -10,10 +10,12 @@ import json
 import os
 import sys
 
-from ..dataset import load_dataset, load_sensor_data, select_collections
+from ..dataset import select_collections
 from ..errors import AtomError, DatasetError
 from ..fileio import atomic_write_bytes
-from ..optim import evaluate_calibration, load_truth, table
+from ..optim import evaluate_calibration, table
+from ..optim.camera import CameraModelError
+from .loading import read_dataset, read_truth
 
 
 def build_parser():
@@ -46,15 +48,15 @@ def format_report(res):
 def run(args):
     """(exit code, metrics dict or {"error": message})."""
     try:
-        if not os.path.isfile(args.json_file):
-            raise DatasetError(f"-json: dataset file '{args.json_file}' does not exist")
-        d = load_dataset(args.json_file)
-        folder = os.path.dirname(os.path.abspath(args.json_file))
+        d, folder, load_data = read_dataset(args.json_file)
+        if not (d.get("calibration_config") or {}).get("calibration_patterns"):
+            raise DatasetError(f"{args.json_file}: calibration_config.calibration_patterns: missing or empty "
+                               "(the evaluation needs the pattern's geometry)")
         test = (select_collections(args.test_collections, sorted(d.get("collections") or {}))
                 if args.test_collections else None)
-        truth = load_truth(args.ground_truth, d) if args.ground_truth else None
-        res = evaluate_calibration(d, lambda c, s: load_sensor_data(folder, d, c, s), truth, test)
-    except AtomError as exc:
+        truth = read_truth(args.ground_truth, d) if args.ground_truth else None
+        res = evaluate_calibration(d, load_data, truth, test)
+    except (AtomError, CameraModelError) as exc:
         return 2, {"error": str(exc)}
     return 0, res
 
@@ -67,7 +69,11 @@ def main(argv=None):
         return code
     print(format_report(res))
     if args.results_file:
-        atomic_write_bytes(os.path.abspath(args.results_file), json.dumps(res, indent=1).encode())
+        try:
+            atomic_write_bytes(os.path.abspath(args.results_file), json.dumps(res, indent=1).encode())
+        except (OSError, ValueError) as exc:
+            print(f"evaluate: -rf: cannot write '{args.results_file}': {exc}", file=sys.stderr)
+            return 2
     return 0
 
 
