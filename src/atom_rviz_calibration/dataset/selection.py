@@ -15,6 +15,7 @@ not in, chained), ``and``/``or``/``not``, and ``+ - * // %``. Anything else (oth
 attributes, subscripts, imports) raises :class:`SelectionError`. Nothing is ever eval'd.
 """
 import ast
+import functools
 import operator
 import re
 
@@ -162,6 +163,42 @@ class _Interpreter:
         return range(*args)
 
 
+#: Deepest expression a lambda may nest (ATOM's own lambdas: about 6); deeper would exhaust the
+#: interpreter's recursion. Messages quote at most QUOTED characters of the selection.
+MAX_NESTING, QUOTED = 50, 80
+#: Longest lambda selection (ATOM's own: under 100 characters); a longer one is refused before
+#: parsing. The list form ("0-9,12,!5") has no limit.
+MAX_LAMBDA = 10000
+
+
+def _short_messages(function):
+    """Decorator: a SelectionError quotes a long selection shortened to :data:`QUOTED` characters."""
+    @functools.wraps(function)
+    def wrapper(text, *args, **kw):
+        try:
+            return function(text, *args, **kw)
+        except SelectionError as exc:
+            message = str(exc)
+            if isinstance(text, str) and len(repr(text)) > QUOTED:
+                short = repr(text[:QUOTED - 20] + "...") + f" ({len(text)} characters)"
+                message = message.replace(repr(text), short)
+            if len(message) > 10 * QUOTED:
+                message = message[:10 * QUOTED - 3] + "..."
+            raise SelectionError(message) from None
+    return wrapper
+
+
+def _nesting(tree):
+    """Depth of an ast tree, counted without recursion."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
+    return deepest
+
+
+@_short_messages
 def compile_lambda(text):
     """Parse ``'lambda name: <expr>'`` into a predicate ``str -> bool`` (never eval'd).
 
@@ -170,8 +207,17 @@ def compile_lambda(text):
     SelectionError
         Not a one-argument lambda, or a construct outside the accepted subset.
     """
+    if not isinstance(text, str):
+        raise SelectionError(f"selection {text!r} is not text; {ACCEPTED}")
+    if len(text) > MAX_LAMBDA:
+        raise SelectionError(f"selection {text!r} is a lambda of {len(text)} characters (at most {MAX_LAMBDA}); "
+                             "list long selections instead, e.g. '0-99,!5'")
     try:
         tree = ast.parse(text.strip(), mode="eval")
+    except (RecursionError, MemoryError):  # the parser's own limits on nesting
+        raise SelectionError(f"selection {text!r} is nested too deeply (at most {MAX_NESTING} levels)") from None
+    except ValueError as exc:  # e.g. a NUL character
+        raise SelectionError(f"selection {text!r} is not valid: {exc}; {ACCEPTED}") from None
     except SyntaxError as exc:
         raise SelectionError(f"selection {text!r} is not valid: {exc.msg}; {ACCEPTED}") from None
     lam = tree.body
@@ -180,6 +226,8 @@ def compile_lambda(text):
             or a.defaults:
         raise SelectionError(f"selection {text!r}: expected 'lambda name: <expr>' with one argument; "
                              f"{ACCEPTED}")
+    if _nesting(lam.body) > MAX_NESTING:
+        raise SelectionError(f"selection {text!r} is nested too deeply (at most {MAX_NESTING} levels)")
     interpreter = _Interpreter(text, a.args[0].arg)
     interpreter.check(lam.body)  # reject every disallowed construct up front, even unevaluated ones
     predicate = lambda value: bool(interpreter.eval(lam.body, value))  # noqa: E731
@@ -211,6 +259,7 @@ def _apply(text, items, match_token, what):
     return [i for i in items if i in base and i not in exclude]
 
 
+@_short_messages
 def select_collections(text, keys):
     """Collection keys chosen by a selection string, in numeric order.
 
@@ -257,6 +306,7 @@ def select_collections(text, keys):
     return chosen
 
 
+@_short_messages
 def select_sensors(text, names):
     """Sensor names chosen by a selection string, in the order of ``names``.
 
