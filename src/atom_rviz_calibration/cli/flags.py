@@ -70,9 +70,11 @@ class Value:
                 raise ValueError(f"expected {self.allowed()}, got {text!r}") from None
             low = self.min is not None and (value <= self.min if self.min_exclusive else value < self.min)
             high = self.max is not None and (value >= self.max if self.max_exclusive else value > self.max)
-            if not math.isfinite(value) or low or high:
+            if (isinstance(value, float) and not math.isfinite(value)) or low or high:
                 raise ValueError(f"expected {self.allowed()}, got {text!r}")
             return value
+        if "\x00" in text:
+            raise ValueError(f"expected {self.allowed()}, got text holding a NUL character")
         if self.type == "choice" and text not in self.choices:
             raise ValueError(f"expected {self.allowed()}, got {text!r}")
         if self.type == "path" and self.path_mode == "save" and os.path.isdir(text):

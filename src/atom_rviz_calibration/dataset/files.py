@@ -109,7 +109,10 @@ def write_pcd(path, arrays):
         raise DatasetError(f"{path}: expected a non-empty dict of field name -> array")
     n, dtype = None, []
     for name, values in arrays.items():
-        values = np.asarray(values)
+        try:
+            values = np.asarray(values)
+        except (TypeError, ValueError) as exc:  # ragged or mixed lists
+            raise DatasetError(f"{path}: field {str(name)[:40]!r} is not an array of numbers ({exc})") from None
         kind = {"f": "F", "u": "U", "i": "I"}.get(values.dtype.kind)
         if kind is None or (kind, values.dtype.itemsize) not in _PCD_TYPES or values.ndim not in (1, 2) \
                 or not str(name) or any(c.isspace() for c in str(name)):
@@ -119,9 +122,12 @@ def write_pcd(path, arrays):
             raise DatasetError(f"{path}: field '{name}' has {len(values)} points, the first field {n}")
         n = len(values)
         dtype.append((str(name), values.dtype.newbyteorder("<"), values.shape[1:]))
-    records = np.empty(n, dtype=[(name, t, shape) for name, t, shape in dtype])
-    for name, values in arrays.items():
-        records[str(name)] = values
+    try:
+        records = np.empty(n, dtype=[(name, t, shape) for name, t, shape in dtype])
+        for name, values in arrays.items():
+            records[str(name)] = values
+    except (TypeError, ValueError) as exc:  # duplicate field names, shapes that do not fit
+        raise DatasetError(f"{path}: the fields cannot be written as one point record ({exc})") from None
     header = "\n".join([
         "# .PCD v0.7 - Point Cloud Data file format", "VERSION 0.7",
         "FIELDS " + " ".join(d[0] for d in dtype),
