@@ -6,7 +6,8 @@ unchanged to the panel (``success: false`` + message) and a person can act on it
 from dataclasses import asdict, dataclass
 
 __all__ = ["AtomError", "Problem", "ConfigError", "DatasetError", "SelectionError", "UrdfError",
-           "InitialEstimateError", "LabellingError", "CollectError", "CalibrationError", "UnobservableError"]
+           "InitialEstimateError", "LabellingError", "CollectError", "CalibrationError", "UnobservableError",
+           "ParameterError"]
 
 
 class AtomError(Exception):
@@ -77,6 +78,10 @@ class LabellingError(AtomError, ValueError):
 
 class CollectError(AtomError):
     """A collection that cannot be saved now (missing message, out of sync, missing TF)."""
+
+
+class ParameterError(AtomError):
+    """A node's ROS parameter (``~output``, ``~rate``, ...) of the wrong type or out of range."""
 
 
 class CalibrationError(AtomError):

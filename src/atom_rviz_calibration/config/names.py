@@ -5,11 +5,12 @@ tf2's frame ids, stated in words so a message can say what is wrong.
 """
 import re
 
-__all__ = ["topic_problem", "frame_problem", "MAX_NAME_LENGTH"]
+__all__ = ["topic_problem", "frame_problem", "sensor_name_problem", "MAX_NAME_LENGTH"]
 
 MAX_NAME_LENGTH = 256  # far above any real topic or frame; stops megabyte "names" early
 _GRAPH_NAME = re.compile(r"[~/A-Za-z][\w/]*", re.ASCII)
 _FRAME_NAME = re.compile(r"[^\s\x00-\x1f\x7f]+")
+_SENSOR_NAME = re.compile(r"[A-Za-z0-9_]+", re.ASCII)
 
 
 def _short(text, limit=60):
@@ -46,4 +47,13 @@ def frame_problem(name):
         return f"{_short(name)}: tf2 frame names cannot start with '/' (write {_short(name.lstrip('/'))})"
     if not _FRAME_NAME.fullmatch(name):
         return f"{_short(name)} is not a frame name: it holds whitespace or control characters"
+    return None
+
+
+def sensor_name_problem(name):
+    """Why ``name`` cannot name a sensor, or None: the nodes put it into topic and service names
+    (``/collect_data/<name>/labelled``), so only letters, digits and ``_`` work."""
+    if len(name) > MAX_NAME_LENGTH or not _SENSOR_NAME.fullmatch(name):
+        return (f"sensor name {_short(name)} is used in ROS topic and service names (/collect_data/<name>/labelled): "
+                "use only letters, digits and '_'")
     return None

@@ -126,7 +126,7 @@ def check_pattern(c, name, raw, pattern_types):
     dim = raw.get("dimension")
     if isinstance(dim, dict):
         out["dimension"] = _xy(c, dim, p + "dimension", "corners")
-        least = MIN_CORNERS.get(ptype, 1)
+        least = MIN_CORNERS.get(ptype, 1) if isinstance(ptype, str) else 1
         for axis in ("x", "y"):
             n = out["dimension"].get(axis)
             if isinstance(n, int) and 0 < n < least:

@@ -7,6 +7,7 @@ version-2 file's singular ``calibration_pattern.size`` is reported as
 ``calibration_patterns.pattern_1.size`` (the name the panel and the save changes use).
 """
 from .checker import Checker, describe, is_number, suggest
+from .names import sensor_name_problem
 from .paths import resolve_path
 from .pattern_schema import ARUCO_DICTIONARIES, check_pattern
 from ..errors import ConfigError, Problem
@@ -221,6 +222,10 @@ def normalise(raw, base_dir=None, msg_type_lookup=None, package_resolver=None):
     if "sensors" in raw and isinstance(raw["sensors"], dict) and not sensors:
         c.add("sensors", "expected at least one sensor")
     data["sensors"] = {str(n): _sensor(c, n, s, msg_type_lookup) for n, s in sensors.items()}
+    for name in data["sensors"]:
+        why = sensor_name_problem(name)
+        if why:
+            c.add(f"sensors.{name}", why)
     if singular:
         patterns = {V2_PATTERN_NAME: c.mapping(raw, "calibration_pattern",
                                                 f"calibration_patterns.{V2_PATTERN_NAME}")}

@@ -34,7 +34,7 @@ from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
-from .node_main import load_node_config, run_node
+from .node_main import load_node_config, path_param, run_node
 
 
 def observation(sensor, modality, msg, camera_info=None):
@@ -131,8 +131,7 @@ class CollectDataNode:
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
         world = self.cfg["world_link"]
         sensors = self.cfg["sensors"]
-        self.output = os.path.expanduser(rospy.get_param("~output", "") or
-                                         os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
+        self.output = path_param("~output", os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
         self.patterns = {n: Pattern(p, n) for n, p in self.cfg["calibration_patterns"].items()}
         chains = {s: [(j.parent, j.child) for j in robot.chain(world, c["link"])] for s, c in sensors.items()}
         extra = [(p["parent_link"], p["link"]) for p in self.cfg["calibration_patterns"].values()]

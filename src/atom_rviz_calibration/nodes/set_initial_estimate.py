@@ -41,9 +41,9 @@ from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInte
 
 from .. import estimate as ie
 from ..config import IMAGE_MODALITIES
-from ..errors import AtomError
+from ..errors import AtomError, ConfigError, Problem
 from ..geometry import load_description, trans_quat_from_matrix
-from .node_main import load_node_config, run_node
+from .node_main import EXIT_BAD_INPUT, load_node_config, param, path_param, run_node
 from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
 
 MENU_SAVE, MENU_RESET_ALL, MENU_RESET_ONE = 1, 2, 1
@@ -81,10 +81,11 @@ class SetInitialEstimateNode:
         self.poses = ie.SensorPoses(self.robot, self.cfg["sensors"], self.cfg.get("anchored_sensor"))
         default_out = ie.default_output_path(self.description_path) if self.description_path else \
             os.path.join(os.path.expanduser("~"), ".ros", "initial_estimate.urdf")
-        self.output = os.path.expanduser(rospy.get_param("~output", "") or default_out)
-        self.scale = {s: float(rospy.get_param("~marker_scale", 0.3)) for s in self.poses.sensors}
+        self.output = path_param("~output", default_out)
+        scale = param("~marker_scale", 0.3, minimum=1e-3, unit="m")
+        self.scale = {s: scale for s in self.poses.sensors}
         self.visible = {s: True for s in self.poses.sensors}
-        self.rate = float(rospy.get_param("~rate", 20.0))
+        self.rate = param("~rate", 20.0, minimum=0.1, unit="Hz")
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self.status_pub = rospy.Publisher("~status", String, queue_size=1, latch=True)
         self.server = InteractiveMarkerServer("set_initial_estimate")
@@ -122,7 +123,7 @@ class SetInitialEstimateNode:
         m.header.frame_id = self.cfg.get("world_link") or self.robot.links[0]
         m.pose.orientation.w = 1.0
         m.controls.append(self._menu_control(Marker.SPHERE, (0.9, 0.6, 0.1)))
-        self.server.insert(m)
+        self.server.insert(m, self._on_menu_marker)  # clicks other than a menu entry land here
         self.main_menu.apply(self.server, "menu")
         self.sensor_menus = {}
         for s in self.poses.sensors:
@@ -164,7 +165,7 @@ class SetInitialEstimateNode:
         menu.pose.orientation.w = 1.0
         menu.pose.position.z = 0.6 * self.scale[s]
         menu.controls.append(self._menu_control(Marker.CUBE, (0.2, 0.8, 0.2), 0.05 * self.scale[s] / 0.3))
-        self.server.insert(menu)
+        self.server.insert(menu, self._on_menu_marker)
         self.sensor_menus[s].apply(self.server, f"{s}_menu")
 
     def _apply(self):
@@ -197,6 +198,11 @@ class SetInitialEstimateNode:
         elif fb.marker_name not in known:
             rospy.logwarn("set_initial_estimate: ignoring feedback for unknown marker '%s' (markers: %s)",
                           fb.marker_name, ", ".join(sorted(known)))
+
+    @staticmethod
+    def _on_menu_marker(fb):
+        """Feedback on a menu marker that is not a menu entry (mouse down / up, button click, a
+        pose update from a client): nothing to do. MENU_SELECT goes to the menu's handler."""
 
     def on_feedback(self, fb):
         if fb.event_type != InteractiveMarkerFeedback.POSE_UPDATE:
@@ -294,9 +300,11 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] in ("--description", "--floating-description"):
         try:
+            if len(argv) < 2:
+                raise ConfigError(Problem("missing", "give the path of the config.yml"))
             print_description(argv[1:], floating=argv[0] == "--floating-description")
-        except (AtomError, IndexError) as exc:
-            sys.stderr.write(f"set_initial_estimate {argv[0]} CONFIG: {exc}\n")
-            return 1
+        except AtomError as exc:
+            sys.stderr.write(f"set_initial_estimate {argv[0]} CONFIG: {str(exc).replace(chr(10), '; ')}\n")
+            return EXIT_BAD_INPUT
         return 0
     return run_node("set_initial_estimate", SetInitialEstimateNode)
