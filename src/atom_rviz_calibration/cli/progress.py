@@ -2,12 +2,15 @@
 
 A progress record is a dict ``{"iteration", "total_error", "sensor_rms": {sensor: rms},
 "units": {sensor: "px" | "m"}, "elapsed" (s), "status", "message"}``. The ROS part (rospy,
-rosgraph, the generated message) is imported only when a master is up.
+rosgraph, the generated message) is imported only when a master is up. Every wait here is bounded
+in wall-clock time: none depends on ROS time advancing (a stopped bag with /use_sim_time).
 """
 import sys
 import time
 
-__all__ = ["PrintProgress", "RosProgress", "make_progress"]
+__all__ = ["PrintProgress", "RosProgress", "make_progress", "LINGER"]
+
+LINGER = 0.3  # s (wall clock) the final latched record is given to reach the subscribers
 
 
 class PrintProgress:
@@ -70,7 +73,9 @@ class RosProgress:
         m.status, m.message = rec["status"], rec.get("message", "")
         self.pub.publish(m)
         if m.status in ("converged", "stopped", "failed"):
-            self.rospy.sleep(0.3)  # let the last (latched) message reach subscribers before exiting
+            # let the last (latched) message reach subscribers before exiting; wall-clock time, so
+            # it ends even with /use_sim_time set and no /clock (rospy.sleep would wait for ROS time)
+            time.sleep(LINGER)
 
 
 def make_progress(args):
