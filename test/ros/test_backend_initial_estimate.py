@@ -15,6 +15,7 @@ import rospy
 import rosservice
 import rostest
 import tf2_ros
+from rosgraph_msgs.msg import Log
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
@@ -225,6 +226,25 @@ class TestInitialEstimate(unittest.TestCase):
             os.rmdir(self.output)
         self.assertTrue(rospy.ServiceProxy(f"{NS}/save_poses", Trigger)().success)
         self.assertTrue(os.path.isfile(self.output))
+
+    def test_8_clicks_on_the_menu_markers_log_no_traceback(self):
+        logged = []
+        sub = rospy.Subscriber("/rosout", Log, logged.append)  # every node publishes here
+        time.sleep(1.0)
+        for marker in ("menu", f"{SENSOR}_menu"):
+            for event in (InteractiveMarkerFeedback.KEEP_ALIVE, InteractiveMarkerFeedback.POSE_UPDATE,
+                          InteractiveMarkerFeedback.BUTTON_CLICK, InteractiveMarkerFeedback.MOUSE_DOWN,
+                          InteractiveMarkerFeedback.MOUSE_UP):
+                self.feedback(marker, event, frame="world")
+                time.sleep(0.05)
+        self.menu("menu", 2)  # a menu entry still works after them
+        status = rospy.wait_for_message(NS + "/status", String, timeout=10).data
+        time.sleep(1.5)
+        sub.unregister()
+        self.assertEqual(status, "all sensors reset to their last saved poses")
+        noise = [m.msg for m in logged if m.name == NS and (m.level >= Log.ERROR or "Traceback" in m.msg)]
+        self.assertEqual(noise, [])
+        self.assertTrue(any(m.name == NS for m in logged), "no log line of the node seen on /rosout")
 
 
 if __name__ == "__main__":

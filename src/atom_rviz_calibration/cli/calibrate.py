@@ -15,7 +15,7 @@ import traceback
 
 from ..config import MODALITIES
 from ..dataset import select_collections, select_sensors
-from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
+from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError  # noqa: F401 (tests)
 from ..fileio import atomic_write_bytes
 from ..optim import (Options, build_problem, collection_table, covariance, evaluate, failure_dict, initial_state,
                      optimised_dataset, results_dict, sensor_table, solve, transform_sigmas,
