@@ -23,6 +23,11 @@ _DEFAULTS = Options()
 DATASET_FILTER = "ATOM dataset (*.json)"
 
 
+def _quoted(text, limit=60):
+    """``repr`` of a command-line value, at most ``limit`` characters."""
+    return repr(text) if len(text) <= limit else repr(text[:limit - 3] + "...") + f" ({len(text)} characters)"
+
+
 @dataclass(frozen=True)
 class Value:
     """One value a flag takes.
@@ -67,16 +72,16 @@ class Value:
             try:
                 value = int(text) if self.type == "int" else float(text)
             except ValueError:
-                raise ValueError(f"expected {self.allowed()}, got {text!r}") from None
+                raise ValueError(f"expected {self.allowed()}, got {_quoted(text)}") from None
             low = self.min is not None and (value <= self.min if self.min_exclusive else value < self.min)
             high = self.max is not None and (value >= self.max if self.max_exclusive else value > self.max)
             if (isinstance(value, float) and not math.isfinite(value)) or low or high:
-                raise ValueError(f"expected {self.allowed()}, got {text!r}")
+                raise ValueError(f"expected {self.allowed()}, got {_quoted(text)}")
             return value
         if "\x00" in text:
             raise ValueError(f"expected {self.allowed()}, got text holding a NUL character")
         if self.type == "choice" and text not in self.choices:
-            raise ValueError(f"expected {self.allowed()}, got {text!r}")
+            raise ValueError(f"expected {self.allowed()}, got {_quoted(text)}")
         if self.type == "path" and self.path_mode == "save" and os.path.isdir(text):
             raise ValueError(f"'{text}' is a directory; expected a file path")
         if not text and self.type != "selection":  # an empty selection means everything
@@ -190,11 +195,11 @@ FLAGS = (
       (_number("M", "float", "m", DEFAULT_SIGMA["lidar3d"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["lidar3d"]),
     F("-ox", "--output_xacro", "output", "Write the calibrated robot description (URDF / xacro) here.",
-      (_path("FILE", "save", "Robot description (*.urdf *.xacro)"),)),
+      (_path("FILE", "save", "Robot description (*.urdf *.xacro)", not_same_as="json_file"),)),
     F("-oj", "--output_json", "output", "Write the dataset with the optimised transforms here "
       "(not over the input dataset).", (_path("FILE", "save", DATASET_FILTER, not_same_as="json_file"),)),
     F("-rf", "--results_file", "output", "Write the machine-readable results (JSON) here.",
-      (_path("FILE", "save", "Results (*.json)"),)),
+      (_path("FILE", "save", "Results (*.json)", not_same_as="json_file"),)),
     F("-v", "--verbose", "output", "Print the problem (collections, sensors, removed collections) and "
       "the per-collection table."),
     F("-vo", "--view_optimization", "output", "Print one line per solver iteration."),
