@@ -1,0 +1,314 @@
+#include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+
+#include <QHeaderView>
+#include <QMessageBox>
+#include <QSignalBlocker>
+#include <QTreeWidgetItem>
+
+#include <atom_rviz_calibration/DeleteCollection.h>
+#include <atom_rviz_calibration/GetDataset.h>
+#include <atom_rviz_calibration/SaveCollection.h>
+
+#include "atom_rviz_calibration/common/marker_mirror.h"
+#include "atom_rviz_calibration/common/slider_spin_box.h"
+#include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
+#include "ui_collect_data_tab.h"
+
+namespace atom_rviz_calibration
+{
+namespace
+{
+const char* kNode = "collect_data";
+}  // namespace
+
+CollectDataTab::CollectDataTab(QWidget* parent)
+  : QWidget(parent)
+  , ui_(std::make_unique<Ui::CollectDataTab>())
+  , backend_(new BackendLink(kNode, "roslaunch atom_rviz_calibration collect_data.launch", this))
+  , markers_(new MarkerMirror("/data_labeler", this))
+{
+  ui_->setupUi(this);
+  axes_ = { ui_->seedXAxis, ui_->seedYAxis, ui_->seedZAxis };
+  const char* names[3] = { "seedX", "seedY", "seedZ" };
+  for (int a = 0; a < 3; ++a)
+  {
+    axes_[a]->configure(-10.0, 10.0, 2, 0.01, " m", 100.0);  // slider steps of 1 cm
+    axes_[a]->setChildNames(names[a]);
+    connect(axes_[a], &SliderSpinBox::valueEdited, this, &CollectDataTab::onSeedEdited);
+  }
+  markers_->setHold([this](const QString& name) {
+    if (name != seedSensor())
+      return false;
+    for (const SliderSpinBox* axis : axes_)
+      if (axis->isDragging())
+        return true;
+    return false;
+  });
+  connect(markers_, &MarkerMirror::poseChanged, this, &CollectDataTab::onMarkerPose);
+
+  auto* header = ui_->collectionsTree->header();
+  header->setStretchLastSection(false);
+  header->setSectionResizeMode(0, QHeaderView::Stretch);
+  header->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+  header->setSectionResizeMode(2, QHeaderView::ResizeToContents);
+
+  connect(ui_->saveButton, &QPushButton::clicked, this, &CollectDataTab::onSaveClicked);
+  connect(ui_->deleteButton, &QPushButton::clicked, this, &CollectDataTab::onDeleteClicked);
+  connect(ui_->refreshButton, &QPushButton::clicked, this, &CollectDataTab::onRefreshClicked);
+  connect(ui_->collectionsTree, &QTreeWidget::itemSelectionChanged, this, &CollectDataTab::onTreeSelectionChanged);
+  connect(ui_->seedSensorCombo, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
+          &CollectDataTab::onSeedSensorChanged);
+  connect(backend_, &BackendLink::availabilityChanged, this, &CollectDataTab::onAvailabilityChanged);
+  connect(backend_, &BackendLink::busyChanged, this, [this](bool busy) {
+    busy_ = busy;
+    updateEnabled();
+  });
+  setStatus(QStringLiteral("Checking for %1…").arg(kNode));
+  updateEnabled();
+}
+
+CollectDataTab::~CollectDataTab() = default;
+
+void CollectDataTab::initializeRos()
+{
+  markers_->initializeRos();
+  backend_->startPolling([]() { return serviceIsAdvertised("/collect_data/get_dataset"); });
+}
+
+void CollectDataTab::save(rviz::Config config) const
+{
+  config.mapSetValue("Seed Sensor", ui_->seedSensorCombo->currentText());
+}
+
+void CollectDataTab::load(const rviz::Config& config)
+{
+  config.mapGetString("Seed Sensor", &pending_seed_sensor_);
+}
+
+void CollectDataTab::setConfig(const ConfigSummary& summary)
+{
+  const QString keep =
+      ui_->seedSensorCombo->currentText().isEmpty() ? pending_seed_sensor_ : ui_->seedSensorCombo->currentText();
+  {
+    const QSignalBlocker block(ui_->seedSensorCombo);
+    ui_->seedSensorCombo->clear();
+    for (const SensorInfo& s : summary.sensors)
+      if (s.isLidar())
+      {
+        ui_->seedSensorCombo->addItem(QStringLiteral("%1 (%2)").arg(s.name, s.modality), s.name);
+        seed_frames_.insert(s.name, s.link);
+      }
+    const int i = ui_->seedSensorCombo->findData(keep);
+    ui_->seedSensorCombo->setCurrentIndex(i >= 0 ? i : 0);
+  }
+  onSeedSensorChanged();
+}
+
+// ---------------------------------------------------------------- Save / Delete / Refresh
+
+void CollectDataTab::onSaveClicked()
+{
+  setStatus("Saving a collection…");
+  backend_->call(&CollectDataTab::computeSave, [this](const CallResult& r) { onSaveDone(r); });
+}
+
+CallResult CollectDataTab::computeSave(ServiceClients& clients)
+{
+  SaveCollection srv;
+  CallResult r = clients.call("/collect_data/save_collection", srv);
+  if (r.answered)
+  {
+    r.ok = srv.response.success;
+    r.message = QString::fromStdString(srv.response.message);
+  }
+  return r;
+}
+
+void CollectDataTab::onSaveDone(const CallResult& r)
+{
+  if (r.ok)
+    setStatus(r.message.isEmpty() ? QStringLiteral("Collection saved.") : r.message);
+  else
+    setStatus(QStringLiteral("Save Collection failed: %1").arg(r.message.isEmpty() ? "no reason given" : r.message), true);
+  if (!r.timed_out)
+    onRefreshClicked();
+}
+
+void CollectDataTab::onDeleteClicked()
+{
+  if (selected_.isEmpty())
+  {
+    QMessageBox::warning(this, "Delete Collection", "No collection is selected: select one in the tree first.");
+    return;
+  }
+  const QString collection = selected_;
+  const auto answer = QMessageBox::question(
+      this, "Delete Collection", QStringLiteral("Are you sure you want to delete collection %1?").arg(collection),
+      QMessageBox::Yes | QMessageBox::No, QMessageBox::No);
+  if (answer != QMessageBox::Yes)
+    return;
+  setStatus(QStringLiteral("Deleting collection %1…").arg(collection));
+  const std::string name = collection.toStdString();
+  backend_->call([name](ServiceClients& c) { return computeDelete(c, name); },
+                 [this, collection](const CallResult& r) { onDeleteDone(collection, r); });
+}
+
+CallResult CollectDataTab::computeDelete(ServiceClients& clients, const std::string& collection)
+{
+  DeleteCollection srv;
+  srv.request.collection_name = collection;
+  CallResult r = clients.call("/collect_data/delete_collection", srv);
+  if (r.answered)
+  {
+    r.ok = srv.response.success;
+    r.message = QString::fromStdString(srv.response.message);
+  }
+  return r;
+}
+
+void CollectDataTab::onDeleteDone(const QString& collection, const CallResult& r)
+{
+  if (r.ok)
+    setStatus(r.message.isEmpty() ? QStringLiteral("Collection %1 deleted.").arg(collection) : r.message);
+  else
+    setStatus(QStringLiteral("Could not delete collection %1: %2")
+                  .arg(collection, r.message.isEmpty() ? "no reason given" : r.message),
+              true);
+  if (!r.timed_out)
+    onRefreshClicked();
+}
+
+void CollectDataTab::onRefreshClicked()
+{
+  backend_->call(&CollectDataTab::computeRefresh, [this](const CallResult& r) { onRefreshDone(r); });
+}
+
+CallResult CollectDataTab::computeRefresh(ServiceClients& clients)
+{
+  GetDataset srv;
+  CallResult r = clients.call("/collect_data/get_dataset", srv);
+  if (!r.answered)
+    return r;
+  if (!srv.response.success)
+  {
+    r.message = "collect_data has no dataset to give (get_dataset answered success: false)";
+    return r;
+  }
+  // Parsing a dataset of many collections takes a while: do it here, off the GUI thread.
+  const DatasetSummary summary = summariseDataset(QByteArray::fromStdString(srv.response.dataset_json));
+  r.ok = summary.ok;
+  r.message = summary.error;
+  r.payload = QVariant::fromValue(summary);
+  return r;
+}
+
+void CollectDataTab::onRefreshDone(const CallResult& r)
+{
+  if (!r.ok)
+  {
+    setStatus(QStringLiteral("Could not read the dataset: %1").arg(r.message), true);
+    return;
+  }
+  dataset_ = r.payload.value<DatasetSummary>();
+  selected_ = fillCollectionsTree(ui_->collectionsTree, dataset_, selected_);
+  ui_->countLabel->setText(QStringLiteral("Collections: %1").arg(dataset_.collections.size()));
+  showSelectedCollection();
+  Q_EMIT datasetChanged(dataset_.collectionNames(), dataset_.dataset_path);
+}
+
+void CollectDataTab::onTreeSelectionChanged()
+{
+  const auto items = ui_->collectionsTree->selectedItems();
+  selected_ = items.isEmpty() ? QString() : items.first()->data(0, Qt::UserRole).toString();
+  showSelectedCollection();
+}
+
+void CollectDataTab::showSelectedCollection()
+{
+  ui_->selectedCollectionLabel->setText(
+      QStringLiteral("Selected collection: %1").arg(selected_.isEmpty() ? QStringLiteral("(none)") : selected_));
+}
+
+// ---------------------------------------------------------------- LiDAR seed
+
+QString CollectDataTab::seedSensor() const
+{
+  return ui_->seedSensorCombo->currentData().toString();
+}
+
+void CollectDataTab::onSeedSensorChanged()
+{
+  showSeed();
+  updateEnabled();
+  Q_EMIT settingsChanged();
+}
+
+void CollectDataTab::showSeed()
+{
+  const MarkerPose p = markers_->pose(seedSensor());
+  for (int a = 0; a < 3; ++a)
+    axes_[a]->setValue(p.position[a]);
+}
+
+void CollectDataTab::onSeedEdited()
+{
+  const QString sensor = seedSensor();
+  if (!seed_frames_.contains(sensor) || !markers_->known(sensor))
+    return;
+  MarkerPose p = markers_->pose(sensor);  // the orientation stays as the server has it
+  if (p.frame.isEmpty())
+    p.frame = seed_frames_.value(sensor);
+  for (int a = 0; a < 3; ++a)
+    p.position[a] = axes_[a]->value();
+  markers_->publishPose(sensor, p);
+}
+
+void CollectDataTab::onMarkerPose(const QString& name, bool first)
+{
+  if (name != seedSensor())
+    return;
+  showSeed();
+  if (first)
+    updateEnabled();
+}
+
+// ---------------------------------------------------------------- state
+
+void CollectDataTab::onAvailabilityChanged(bool available)
+{
+  if (available)
+  {
+    setStatus(QStringLiteral("%1 is running.").arg(kNode));
+    onRefreshClicked();
+  }
+  else
+    setStatus(backend_->notRunningMessage(), true);
+  updateEnabled();
+}
+
+void CollectDataTab::updateEnabled()
+{
+  const bool up = backend_->available();
+  ui_->saveButton->setEnabled(up && !busy_);
+  ui_->deleteButton->setEnabled(up && !busy_);
+  ui_->refreshButton->setEnabled(up && !busy_);
+  const QString sensor = seedSensor();
+  const bool seed_ok = up && seed_frames_.contains(sensor) && markers_->known(sensor);
+  for (SliderSpinBox* axis : axes_)
+    axis->setEnabled(seed_ok);
+  ui_->seedSensorCombo->setEnabled(ui_->seedSensorCombo->count() > 0);
+  QString tip;
+  if (ui_->seedSensorCombo->count() == 0)
+    tip = "No LiDAR in the loaded config (or no config loaded).";
+  else if (up && !seed_ok)
+    tip = QStringLiteral("Waiting for the seed marker of %1 from data_labeler…").arg(sensor);
+  ui_->seedGroup->setToolTip(tip);
+}
+
+void CollectDataTab::setStatus(const QString& text, bool error)
+{
+  ui_->statusLabel->setText(text);
+  ui_->statusLabel->setStyleSheet(error ? "color: #c62828;" : "");
+}
+
+}  // namespace atom_rviz_calibration
