@@ -10,8 +10,8 @@ import shutil
 import traceback
 
 from fuzzing import (ACCEPTED, BROKEN, DEMO_URDF, REFUSED, TRACEBACK, Broken, _file_bytes, _no_trace, evil,
-                     dump_json, dump_yaml_tree, mutate_text, mutate_tree, quiet, random_argv, random_changes,
-                     random_selection, write_text, yaml_tag_text)
+                     dump_json, dump_yaml_tree, mutate_pcd, mutate_text, mutate_tree, quiet, random_argv,
+                     random_changes, random_selection, write_text, yaml_tag_text)
 
 from atom_rviz_calibration.cli import calibrate, config_tool, evaluate, flags
 from atom_rviz_calibration.config import load_config
@@ -87,8 +87,11 @@ class Base:
             for f in os.listdir(src):
                 if f.endswith(".pcd"):
                     keep.add(f)
-                    if not os.path.exists(os.path.join(folder, f)):
-                        os.link(os.path.join(src, f), os.path.join(folder, f))
+                    dst = os.path.join(folder, f)
+                    if os.path.exists(dst) and not os.path.samefile(dst, os.path.join(src, f)):
+                        os.unlink(dst)  # a case damaged it: link the good one back
+                    if not os.path.exists(dst):
+                        os.link(os.path.join(src, f), dst)
         for f in os.listdir(folder):
             if f not in keep:
                 path = os.path.join(folder, f)
@@ -147,7 +150,14 @@ def _mutated_dataset_text(rng, tree):
 
 def calibrate_cmd(rng, base, folder):
     path, rf = os.path.join(folder, "dataset.json"), os.path.join(folder, "results.json")
-    write_text(path, _mutated_dataset_text(rng, base.dataset))
+    write_text(path, _mutated_dataset_text(rng, base.dataset) if rng.random() < 0.85 else json.dumps(base.dataset))
+    if rng.random() < 0.2:  # a damaged point cloud side file (a new file: never the base's, which is linked)
+        pcd = os.path.join(folder, rng.choice(sorted(f for f in os.listdir(folder) if f.endswith(".pcd"))))
+        with open(pcd, "rb") as f:
+            blob = f.read()
+        os.unlink(pcd)
+        with open(pcd, "wb") as f:
+            f.write(mutate_pcd(rng, blob))
     argv = ["-json", path, "-rf", rf, "-mi", "1"]
     if rng.random() < 0.2:
         argv += rng.choice((["-csf", "0-1"], ["-ssf", "!lidar2d"], ["-uic"], ["-rpd"], ["-oi"], ["-sr", "0.3"],

@@ -26,7 +26,8 @@ EVIL = (None, True, False, 0, -1, 1, 2, 0.5, -0.0, 1e-320, 1e308, -1e308, float(
         "/x;touch y", "$(rm -rf /)", "~", "1", "nan", "true", "é€\u202e", "x" * 5000, [], {}, [1], [[]],
         {"a": 1}, {"x": 1, "y": 2}, [None], ["a", 1, None], {"": None}, {"x": {"y": {"z": []}}})
 
-YAML_SNIPPETS = ("!!binary aGVsbG8=", "!!set {a, b}", "!!python/name:os.system", "!!python/object/apply:os.system ['ls']",
+YAML_SNIPPETS = ("!!binary aGVsbG8=", "!!set {a, b}", "!!python/name:os.system",
+                 "!!python/object/apply:os.system ['ls']",
                  "2001-12-14t21:59:43.10-05:00", "2002-12-14", "!!float nan", "!!float .inf", "!!float -.inf",
                  ".nan", "!!int 0x1F", "0o17", "1_000", "!!omap [a: 1, b: 2]", "!!pairs [a: 1]", "&a [1, 2]",
                  "*undefined_alias", "!!str", "!custom 1", "!!null", "~", "null", "yes", "on", "[", "{",
@@ -139,6 +140,24 @@ def mutate_text(rng, text):
     return text[:i] + "\udcff" + text[i:]  # written with surrogateescape: an invalid UTF-8 byte
 
 
+PCD_VALUES = ("-1", "0", "abc", "1e9", "F F F", "4 4", "", "ascii", "binary_compressed", "99999999999", "x y", "U 8")
+
+
+def mutate_pcd(rng, blob):
+    """A damaged binary PCD: truncated, a header line's values replaced, or ascii data that is not numbers."""
+    end = blob.index(b"DATA binary\n") + len(b"DATA binary\n")
+    lines = blob[:end].decode("ascii").splitlines()
+    r = rng.random()
+    if r < 0.3:
+        return blob[:rng.randrange(len(blob))]
+    if r < 0.7:
+        k = rng.randrange(len(lines))
+        lines[k] = lines[k].split(" ")[0] + " " + rng.choice(PCD_VALUES)
+        return ("\n".join(lines) + "\n").encode() + blob[end:]
+    lines[-1] = "DATA ascii"
+    return ("\n".join(lines) + "\n").encode() + rng.choice((b"1 2 3\n", b"a b c\n", b"1 2\n3 4 5 6\n", b"\x00\xff"))
+
+
 def yaml_tag_text(rng, text):
     """Replace one ``key: value`` line's value with a YAML tag, timestamp, alias or broken flow."""
     lines = text.splitlines()
@@ -222,7 +241,8 @@ def random_changes(rng):
 
 
 SELECTION_WORDS = ("lambda", "name", "x", ":", "int(name)", "int(x)", "<", "<=", ">", "==", "!=", "in", "not",
-                   "and", "or", "+", "-", "*", "//", "%", "(", ")", "[", "]", ",", "range(0, 4)", "'000'", "'hand_camera'",
+                   "and", "or", "+", "-", "*", "//", "%", "(", ")", "[", "]", ",", "range(0, 4)", "'000'",
+                   "'hand_camera'",
                    "0", "1", "3", "-2", "1.5", "1e309", "!", "0-2", "5-1", "all", "lidar3d", "__import__('os')",
                    "name.upper()", "name[0]", "eval", "\x00", "'\\x00'", "lambda:", "**", "...", "f'{name}'")
 

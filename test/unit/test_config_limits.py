@@ -1,5 +1,6 @@
 """config validation refuses what no calibration can use, naming the key (with "did you mean"), and
 config_tool answers every YAML file, however strange, with one JSON line."""
+import io
 import json
 import os
 
@@ -136,8 +137,8 @@ def test_deep_big_or_binary_yaml_is_one_problem(tmp_path, text, words):
 def test_save_refuses_a_deep_request_without_touching_the_file(tmp_path):
     path = tmp_path / "config.yml"
     path.write_text("world_link: world\n")
-    import io
-    code, reply = config_tool.run(["save", str(path)], io.StringIO('{"changes": {"a": ' + "[" * 5000 + "]" * 5000 + "}}"))
+    request = '{"changes": {"a": ' + "[" * 5000 + "]" * 5000 + "}}"
+    code, reply = config_tool.run(["save", str(path)], io.StringIO(request))
     assert code == 2 and "nested" in reply["error"] and path.read_text() == "world_link: world\n"
 
 

@@ -119,13 +119,22 @@ def run(args, progress=None, stop=None):
 
 
 def main(argv=None):
+    """The command: SIGINT / SIGTERM stop the solve (results still written) while it runs; the
+    previous handlers are back when it returns (so it can run inside another program)."""
     stopped = {"flag": False}
 
     def on_signal(signum, frame):  # noqa: ARG001
         stopped["flag"] = True
-    for sig in (signal.SIGINT, signal.SIGTERM):  # from here on a signal ends the run with its results written
-        signal.signal(sig, on_signal)
-    args = parse_args(sys.argv[1:] if argv is None else argv)
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _main(sys.argv[1:] if argv is None else argv, stopped)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _main(argv, stopped):
+    args = parse_args(argv)
     t0 = time.monotonic()
     progress = make_progress(args)
     try:

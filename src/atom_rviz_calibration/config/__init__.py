@@ -8,6 +8,6 @@ from .schema import (ARUCO_DICTIONARIES, IMAGE_MODALITIES, LIDAR_MODALITIES, MOD
                      V2_PATTERN_NAME, infer_modality, normalise, plain, schema_lists)
 
 __all__ = ["MAX_DEPTH", "shape_problem", "CalibrationConfig", "apply_changes", "dump_yaml", "find_package_config",
-           "load_config", "save_config", "find_package", "resolve_path", "ARUCO_DICTIONARIES", "IMAGE_MODALITIES", "LIDAR_MODALITIES", "MODALITIES",
-           "MSG_TYPES", "PATTERN_TYPES", "V2_PATTERN_NAME", "infer_modality", "normalise", "plain", "schema_lists",
-           "check", "urdf_names", "validate"]
+           "load_config", "save_config", "find_package", "resolve_path", "ARUCO_DICTIONARIES", "IMAGE_MODALITIES",
+           "LIDAR_MODALITIES", "MODALITIES", "MSG_TYPES", "PATTERN_TYPES", "V2_PATTERN_NAME", "infer_modality",
+           "normalise", "plain", "schema_lists", "check", "urdf_names", "validate"]

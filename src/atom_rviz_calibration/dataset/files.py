@@ -173,19 +173,25 @@ def read_pcd(path):
         counts = [int(c) for c in header.get("COUNT", ["1"] * len(fields))]
         n = int(header["POINTS"][0]) if "POINTS" in header else \
             int(header["WIDTH"][0]) * int(header["HEIGHT"][0])
+        if not fields or not len(fields) == len(sizes) == len(types) == len(counts) or n < 0 or min(counts) < 1:
+            raise ValueError("FIELDS, SIZE, TYPE and COUNT must list the same fields, with counts >= 1 and "
+                             "POINTS >= 0")
         dtype = np.dtype([(f"{name}__{i}", "<" + _PCD_TYPES[(t.upper(), s)], (c,) if c > 1 else ())
                           for i, (name, s, t, c) in enumerate(zip(fields, sizes, types, counts))])
-    except (KeyError, ValueError, IndexError) as exc:
+        mode = header["DATA"][0].lower()
+    except (KeyError, ValueError, IndexError, TypeError) as exc:
         raise DatasetError(f"{path}: malformed PCD header ({exc})") from None
-    mode = header["DATA"][0].lower()
     if mode == "binary":
         if len(blob) - start < n * dtype.itemsize:
             raise DatasetError(f"{path}: truncated: {n} points of {dtype.itemsize} bytes need "
                                f"{n * dtype.itemsize} bytes, found {len(blob) - start}")
         records = np.frombuffer(blob, dtype=dtype, count=n, offset=start)
     elif mode == "ascii":
-        values = np.loadtxt(blob[start:].decode("ascii").splitlines(), ndmin=2) if n else \
-            np.empty((0, sum(counts)))
+        try:
+            values = np.loadtxt(blob[start:].decode("ascii").splitlines(), ndmin=2) if n else \
+                np.empty((0, sum(counts)))
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise DatasetError(f"{path}: malformed ascii PCD data ({str(exc)[:120]})") from None
         if values.shape != (n, sum(counts)):
             raise DatasetError(f"{path}: expected {n} rows of {sum(counts)} values, got {values.shape}")
         records = np.empty(n, dtype=dtype)
