@@ -92,14 +92,15 @@ class TestSimTime(unittest.TestCase):
         self.assertEqual(proc.returncode, 130, err)
         res = json.load(open(rf))
         self.assertEqual(res["status"], "stopped")
-        self.assertGreaterEqual(res["iterations"], 1)
+        # the best iterate so far (the initial guess when the signal beat the first step) is written
         self.assertEqual(set(res["sensors"]), {"hand_camera", "world_camera", "lidar3d", "lidar2d"})
+        self.assertTrue(all(len(s["transform"]["trans"]) == 3 for s in res["sensors"].values()))
         self.assertNotIn("Traceback", err)
         self.assertEqual(self.records[-1].status, "stopped")
 
-    def start_collect_data(self, output):
-        proc = subprocess.Popen(["rosrun", "atom_rviz_calibration", "collect_data", "__name:=cd_start_up",
-                                 f"_config:={rospy.get_param('~config')}", f"_output:={output}"],
+    def start_collect_data(self, output, node="collect_data", *params):
+        proc = subprocess.Popen(["rosrun", "atom_rviz_calibration", node, f"__name:={node}_start_up",
+                                 f"_config:={rospy.get_param('~config')}", f"_output:={output}", *params],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             out, _ = proc.communicate(timeout=HANG)
@@ -127,6 +128,15 @@ class TestSimTime(unittest.TestCase):
         line = self.start_collect_data(output)
         self.assertIn("dataset.json: not a dataset: its JSON is nested more than 32 levels deep", line)
         self.assertEqual(open(os.path.join(output, "dataset.json")).read(), "[" * 5000 + "]" * 5000)
+
+    def test_5_bad_parameters_are_named(self):
+        line = self.start_collect_data("123")  # a number, not a path
+        self.assertIn("parameter ~output: expected a path, got 123", line)
+        line = self.start_collect_data(os.path.join(self.tmp, "ie.urdf"), "set_initial_estimate", "_rate:=abc")
+        self.assertIn("parameter ~rate: expected a finite number >= 0.1 Hz, got 'abc'", line)
+        line = self.start_collect_data(os.path.join(self.tmp, "ie.urdf"), "set_initial_estimate",
+                                       "_marker_scale:=-1")
+        self.assertIn("parameter ~marker_scale: expected a finite number >= 0.001 m, got -1", line)
 
 
 if __name__ == "__main__":
