@@ -142,6 +142,14 @@ def test_save_refuses_a_deep_request_without_touching_the_file(tmp_path):
     assert code == 2 and "nested" in reply["error"] and path.read_text() == "world_link: world\n"
 
 
+def test_save_refuses_a_dotted_key_deeper_than_a_config(tmp_path):
+    path = tmp_path / "config.yml"
+    path.write_text("world_link: world\n")
+    request = json.dumps({"changes": {".".join(["sensors"] * 200): 1}})
+    code, reply = config_tool.run(["save", str(path)], io.StringIO(request))
+    assert code == 1 and "not a dotted key" in reply["error"] and path.read_text() == "world_link: world\n"
+
+
 def test_a_node_loads_a_v2_file_with_its_parameters_checked(tmp_path):
     path = tmp_path / "config.yml"
     path.write_text(open(os.path.join(os.path.dirname(__file__), "data", "config_v3.yml")).read()

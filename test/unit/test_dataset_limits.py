@@ -38,6 +38,7 @@ def refused(tmp_path, edit):
     (lambda d: d.update(calibration_config={"calibration_patterns": {"p": {"pattern_type": "charuco"}}}),
      "calibration_config.calibration_patterns.p.dimension"),
     (lambda d: d.update(calibration_config=[]), "calibration_config: expected an object"),
+    (lambda d: d["sensors"]["cam"].pop("camera_info"), "sensors.cam.camera_info: missing"),
 ])
 def test_malformed_values_are_named(tmp_path, edit, words):
     assert words in refused(tmp_path, edit)

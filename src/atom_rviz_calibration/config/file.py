@@ -248,8 +248,8 @@ def _set(node, key, value):
 def _file_parts(dotted, value, version, singular):
     """Map a normalised dotted key (and value) to the file's own form."""
     parts = str(dotted).split(".")
-    if not all(parts):
-        raise ConfigError(Problem(str(dotted), "not a dotted key such as 'sensors.cam.topic_name'"))
+    if not all(parts) or len(parts) > MAX_DEPTH:
+        raise ConfigError(Problem(str(dotted)[:80], "not a dotted key such as 'sensors.cam.topic_name'"))
     if parts[0] in ("description_path", "bag_path"):
         raise ConfigError(Problem(dotted, f"is derived; change {parts[0][:-5]}_file instead"))
     if singular and parts[0] == "calibration_patterns":
@@ -354,6 +354,9 @@ def save_config(cfg, path=None, changes=None):
     target = os.path.abspath(path or cfg.path)
     raw = copy.deepcopy(cfg.raw)
     apply_changes(raw, changes, cfg.data.get("version", 3), cfg.singular_pattern)
+    shape = shape_problem(raw)
+    if shape:
+        raise ConfigError(Problem(target, f"the changed config {shape}"))
     data, problems = check(raw, cfg.links, os.path.dirname(target), cfg.msg_type_lookup,
                            cfg.package_resolver)
     if problems:
