@@ -38,7 +38,6 @@ def refused(tmp_path, edit):
     (lambda d: d.update(calibration_config={"calibration_patterns": {"p": {"pattern_type": "charuco"}}}),
      "calibration_config.calibration_patterns.p.dimension"),
     (lambda d: d.update(calibration_config=[]), "calibration_config: expected an object"),
-    (lambda d: d["sensors"]["cam"].pop("camera_info"), "sensors.cam.camera_info: missing"),
 ])
 def test_malformed_values_are_named(tmp_path, edit, words):
     assert words in refused(tmp_path, edit)
@@ -145,3 +144,14 @@ def test_calibrate_results_file_folder_is_created_and_a_bad_one_is_one_line(demo
     code, err = run_calibrate(demo / "dataset.json", tmp_path / "file" / "r.json", capsys, monkeypatch)
     lines = [l for l in err.splitlines() if l.startswith("calibrate: ")]
     assert code == 1 and len(lines) == 1 and "-rf (--results_file): cannot write" in lines[0]
+
+
+def test_evaluate_names_a_camera_without_intrinsics(demo, tmp_path, capsys):
+    from atom_rviz_calibration.cli import evaluate
+    d = json.loads((demo / "dataset.json").read_text())
+    del d["sensors"]["world_camera"]["camera_info"]
+    (tmp_path / "dataset.json").write_text(json.dumps(d))
+    assert evaluate.main(["-json", str(tmp_path / "dataset.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("evaluate: ") and "sensors.world_camera.camera_info: missing" in err
+    assert len(err.splitlines()) == 1

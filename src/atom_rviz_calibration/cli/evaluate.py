@@ -48,7 +48,7 @@ def format_report(res):
 def run(args):
     """(exit code, metrics dict or {"error": message})."""
     try:
-        d, folder, load_data = read_dataset(args.json_file)
+        d, folder, load_data = read_dataset(args.json_file, intrinsics=True)
         if not (d.get("calibration_config") or {}).get("calibration_patterns"):
             raise DatasetError(f"{args.json_file}: calibration_config.calibration_patterns: missing or empty "
                                "(the evaluation needs the pattern's geometry)")

@@ -5,6 +5,7 @@ answer bad input with one line and exit 2.
 """
 import os
 
+from ..config import IMAGE_MODALITIES
 from ..dataset import load_dataset, load_sensor_data
 from ..errors import DatasetError
 from ..optim import load_truth
@@ -12,10 +13,11 @@ from ..optim import load_truth
 __all__ = ["read_dataset", "read_truth"]
 
 
-def read_dataset(path, flag="-json"):
+def read_dataset(path, flag="-json", intrinsics=False):
     """``(dataset dict, folder, load_data)`` of the dataset file at ``path``.
 
     ``load_data(collection, sensor)`` reads one side file (see :func:`dataset.load_sensor_data`).
+    With ``intrinsics`` every camera that has data in a collection must carry its camera_info.
 
     Raises
     ------
@@ -25,6 +27,12 @@ def read_dataset(path, flag="-json"):
     if not isinstance(path, str) or not path or "\x00" in path or not os.path.isfile(path):
         raise DatasetError(f"{flag}: dataset file {path!r} does not exist")
     dataset = load_dataset(path)
+    if intrinsics:
+        used = {s for c in dataset["collections"].values() for s in c.get("data", {})}
+        for name, sensor in dataset["sensors"].items():
+            if sensor.get("modality") in IMAGE_MODALITIES and name in used and not sensor.get("camera_info"):
+                raise DatasetError(f"{path}: sensors.{name}.camera_info: missing (a camera with recorded data "
+                                   "needs its intrinsics)")
     folder = os.path.dirname(os.path.abspath(path))
 
     def load_data(ckey, sensor):

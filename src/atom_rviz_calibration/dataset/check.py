@@ -5,7 +5,6 @@ finite number, got 'abc'``.
 import math
 import os
 
-from ..config import IMAGE_MODALITIES
 from .sections import check_calibration_config, check_scan, check_sensor, finite as _finite, got as _got
 
 __all__ = ["check_dataset", "check_collection", "MAX_ERRORS"]
@@ -162,12 +161,6 @@ def check_dataset(dataset, folder=None):
     for part in ("_metadata", "patterns"):
         if part in dataset and not isinstance(dataset[part], dict):
             err.add(part, f"expected an object, got {_got(dataset[part])}")
-    used = {s for c in dataset["collections"].values() if isinstance(c, dict) and isinstance(c.get("data"), dict)
-            for s in c["data"]}
-    for name, sensor in sensors.items():  # calibrate and evaluate need every recorded camera's intrinsics
-        if isinstance(sensor, dict) and sensor.get("modality") in IMAGE_MODALITIES and name in used \
-                and "camera_info" not in sensor:
-            err.add(f"sensors.{name}.camera_info", "missing: a camera with recorded data needs its intrinsics")
     total = list(err)
     for key in sorted(dataset["collections"], key=lambda k: (len(k), k)):
         if not key.isdigit():
