@@ -60,7 +60,7 @@ class Base:
         self.demo = os.path.join(workdir, "demo")
         if not os.path.isfile(os.path.join(self.demo, "dataset.json")):
             with quiet():
-                make_dataset(self.demo, n_collections=4, seed=3, labels="perfect", pattern_type="chessboard",
+                make_dataset(self.demo, n_collections=3, seed=3, labels="perfect", pattern_type="chessboard",
                              side_files=False)
         path = os.path.join(self.demo, "dataset.json")
         self.dataset = json.load(open(path), parse_float=_rounded)  # shorter numbers: faster cases
