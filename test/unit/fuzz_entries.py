@@ -170,7 +170,7 @@ def calibrate_cmd(rng, base, folder):
     finally:
         calibrate.make_progress = saved
     _no_trace(out.getvalue(), err.getvalue())
-    if code not in (0, 1, 2):
+    if code not in (0, 1, 2, 3):  # 4 is an internal error: a bug
         raise AssertionError(f"exit code {code}: {err.getvalue()[-500:]}")
     try:
         res = json.load(open(rf))

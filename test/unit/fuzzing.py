@@ -184,10 +184,14 @@ def dump_json(tree):
 
 def dump_yaml_tree(tree):
     """YAML text of a plain tree (flow style for deep values, which a YAML dumper cannot write)."""
-    import yaml  # PyYAML: plain dump of python values
+    from ruamel.yaml import YAML
+    yaml = YAML(typ="safe", pure=True)
+    yaml.default_flow_style = False
+    out = io.StringIO()
     try:
-        return yaml.safe_dump(tree, default_flow_style=False, sort_keys=False, allow_unicode=True)
-    except (RecursionError, yaml.YAMLError, ValueError, TypeError):
+        yaml.dump(tree, out)
+        return out.getvalue()
+    except Exception:  # noqa: BLE001 - too deep, or a value the dumper refuses: still YAML text
         return "a: " + "[" * 4000 + "]" * 4000 + "\n"
 
 

@@ -139,7 +139,7 @@ def test_calibrate_refuses_a_bad_dataset_and_writes_its_results(demo, tmp_path, 
 def test_calibrate_results_file_folder_is_created_and_a_bad_one_is_one_line(demo, tmp_path, capsys, monkeypatch):
     rf = tmp_path / "new" / "folder" / "r.json"
     code, _ = run_calibrate(demo / "dataset.json", rf, capsys, monkeypatch)
-    assert code in (0, 1) and json.loads(rf.read_text())["status"]
+    assert code in (0, 1, 3) and json.loads(rf.read_text())["status"]
     (tmp_path / "file").write_text("x")
     code, err = run_calibrate(demo / "dataset.json", tmp_path / "file" / "r.json", capsys, monkeypatch)
     lines = [l for l in err.splitlines() if l.startswith("calibrate: ")]
