@@ -21,7 +21,7 @@ _PCD_TYPES = {("F", 4): "f4", ("F", 8): "f8", ("U", 1): "u1", ("U", 2): "u2", ("
 def check_side_file_name(filename):
     """A side file is a plain name inside the dataset folder (no folders, no ``..``)."""
     if not isinstance(filename, str) or not filename or os.path.basename(filename) != filename \
-            or filename in (".", ".."):
+            or filename in (".", "..") or "\x00" in filename:
         raise DatasetError(f"side file name {filename!r} must be a plain file name in the dataset folder")
     return filename
 
@@ -109,7 +109,10 @@ def write_pcd(path, arrays):
         raise DatasetError(f"{path}: expected a non-empty dict of field name -> array")
     n, dtype = None, []
     for name, values in arrays.items():
-        values = np.asarray(values)
+        try:
+            values = np.asarray(values)
+        except (TypeError, ValueError) as exc:  # ragged or mixed lists
+            raise DatasetError(f"{path}: field {str(name)[:40]!r} is not an array of numbers ({exc})") from None
         kind = {"f": "F", "u": "U", "i": "I"}.get(values.dtype.kind)
         if kind is None or (kind, values.dtype.itemsize) not in _PCD_TYPES or values.ndim not in (1, 2) \
                 or not str(name) or any(c.isspace() for c in str(name)):
@@ -119,9 +122,12 @@ def write_pcd(path, arrays):
             raise DatasetError(f"{path}: field '{name}' has {len(values)} points, the first field {n}")
         n = len(values)
         dtype.append((str(name), values.dtype.newbyteorder("<"), values.shape[1:]))
-    records = np.empty(n, dtype=[(name, t, shape) for name, t, shape in dtype])
-    for name, values in arrays.items():
-        records[str(name)] = values
+    try:
+        records = np.empty(n, dtype=[(name, t, shape) for name, t, shape in dtype])
+        for name, values in arrays.items():
+            records[str(name)] = values
+    except (TypeError, ValueError) as exc:  # duplicate field names, shapes that do not fit
+        raise DatasetError(f"{path}: the fields cannot be written as one point record ({exc})") from None
     header = "\n".join([
         "# .PCD v0.7 - Point Cloud Data file format", "VERSION 0.7",
         "FIELDS " + " ".join(d[0] for d in dtype),
@@ -167,19 +173,25 @@ def read_pcd(path):
         counts = [int(c) for c in header.get("COUNT", ["1"] * len(fields))]
         n = int(header["POINTS"][0]) if "POINTS" in header else \
             int(header["WIDTH"][0]) * int(header["HEIGHT"][0])
+        if not fields or not len(fields) == len(sizes) == len(types) == len(counts) or n < 0 or min(counts) < 1:
+            raise ValueError("FIELDS, SIZE, TYPE and COUNT must list the same fields, with counts >= 1 and "
+                             "POINTS >= 0")
         dtype = np.dtype([(f"{name}__{i}", "<" + _PCD_TYPES[(t.upper(), s)], (c,) if c > 1 else ())
                           for i, (name, s, t, c) in enumerate(zip(fields, sizes, types, counts))])
-    except (KeyError, ValueError, IndexError) as exc:
+        mode = header["DATA"][0].lower()
+    except (KeyError, ValueError, IndexError, TypeError) as exc:
         raise DatasetError(f"{path}: malformed PCD header ({exc})") from None
-    mode = header["DATA"][0].lower()
     if mode == "binary":
         if len(blob) - start < n * dtype.itemsize:
             raise DatasetError(f"{path}: truncated: {n} points of {dtype.itemsize} bytes need "
                                f"{n * dtype.itemsize} bytes, found {len(blob) - start}")
         records = np.frombuffer(blob, dtype=dtype, count=n, offset=start)
     elif mode == "ascii":
-        values = np.loadtxt(blob[start:].decode("ascii").splitlines(), ndmin=2) if n else \
-            np.empty((0, sum(counts)))
+        try:
+            values = np.loadtxt(blob[start:].decode("ascii").splitlines(), ndmin=2) if n else \
+                np.empty((0, sum(counts)))
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise DatasetError(f"{path}: malformed ascii PCD data ({str(exc)[:120]})") from None
         if values.shape != (n, sum(counts)):
             raise DatasetError(f"{path}: expected {n} rows of {sum(counts)} values, got {values.shape}")
         records = np.empty(n, dtype=dtype)
