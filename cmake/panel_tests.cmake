@@ -2,7 +2,7 @@
 find_package(Qt5 REQUIRED COMPONENTS Test)
 
 # Pure logic: no master needed, a plain gtest.
-catkin_add_gtest(panel_logic_test test/panel/test_panel_logic.cpp)
+catkin_add_gtest(panel_logic_test test/panel/test_panel_logic.cpp test/panel/test_panel_logic_results.cpp)
 if(TARGET panel_logic_test)
   target_link_libraries(panel_logic_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Core)
   target_compile_definitions(panel_logic_test PRIVATE ATOM_PANEL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/panel")
@@ -12,10 +12,11 @@ endif()
 # master, so test/ros/panel_tabs.test runs it (CMakeLists.txt registers every test/ros/*.test).
 catkin_add_executable_with_gtest(panel_tabs_test
   test/panel/test_panel_tabs.cpp test/panel/test_panel_configuration.cpp test/panel/test_panel_common.cpp
-  test/panel/test_panel_calibration.cpp
+  test/panel/test_panel_calibration.cpp test/panel/test_panel_collect.cpp
+  test/panel/test_panel_results.cpp
   test/panel/panel_fakes.h test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
 if(TARGET panel_tabs_test)
-  target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test)
+  target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test Qt5::Charts)
   add_dependencies(tests panel_tabs_test)
 endif()
 

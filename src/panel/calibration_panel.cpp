@@ -1,5 +1,7 @@
 #include "atom_rviz_calibration/calibration_panel.h"
 
+#include <QElapsedTimer>
+
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
 
@@ -32,6 +34,19 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   connect(configuration_, &ConfigurationTab::configLoaded, collect_data_, &CollectDataTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::setConfig);
   connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
+
+  // Start-up milestones in the log (where the time to a usable panel goes).
+  auto clock = std::make_shared<QElapsedTimer>();
+  clock->start();
+  connect(configuration_, &ConfigurationTab::configLoaded, this, [clock](const ConfigSummary& s) {
+    ROS_INFO("ATOM Calibration panel: config loaded (%d sensors) %.1f s after the panel was made", s.sensors.size(),
+             clock->elapsed() / 1000.0);
+  });
+  for (BackendLink* link : { initial_estimate_->backend(), collect_data_->backend() })
+    connect(link, &BackendLink::availabilityChanged, this, [clock, link](bool up) {
+      ROS_INFO("ATOM Calibration panel: %s %s %.1f s after the panel was made", link->nodeName().toStdString().c_str(),
+               up ? "available" : "not running", clock->elapsed() / 1000.0);
+    });
 
   connect(configuration_, &ConfigurationTab::settingsChanged, this, &rviz::Panel::configChanged);
   connect(initial_estimate_, &InitialEstimateTab::settingsChanged, this, &rviz::Panel::configChanged);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <QLabel>
+#include <QTableWidget>
 #include <QWidget>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 #include <visualization_msgs/InteractiveMarkerUpdate.h>
 
@@ -22,6 +24,7 @@
 #include <atom_rviz_calibration/SaveCollection.h>
 #include <atom_rviz_calibration/SetSensorInteractiveMarker.h>
 
+#include "atom_rviz_calibration/common/collect_readiness.h"
 #include "atom_rviz_calibration/common/panel_types.h"
 
 namespace panel_test
@@ -75,6 +78,22 @@ T* child(QWidget* w, const char* name)
 inline QString statusOf(QWidget* tab)
 {
   return tab->findChild<QLabel*>("statusLabel")->text();
+}
+
+/** The Calibration tab's run status line. */
+inline QString runStatus(QWidget& tab)
+{
+  return tab.findChild<QLabel*>("runStatusLabel")->text();
+}
+
+/** The row item (check box, flag name) of calibrate flag @p dest in the Calibration tab's table. */
+inline QTableWidgetItem* flagItem(QWidget& tab, const QString& dest)
+{
+  auto* table = tab.findChild<QTableWidget*>("argsTable");
+  for (int r = 0; r < table->rowCount(); ++r)
+    if (table->item(r, 0) && table->item(r, 0)->data(Qt::UserRole).toString() == dest)
+      return table->item(r, 0);
+  return nullptr;
 }
 
 // ------------------------------------------------------------------ fake set_initial_estimate
@@ -153,17 +172,25 @@ private:
 };
 
 // ------------------------------------------------------------------ fake collect_data
+/** A GetDataset answer: hand_camera (rgb, every corner but in each 5th collection, which is partial) and
+ *  lidar3d (not detected in each 3rd: those collections are incomplete). */
 inline std::string datasetJson(int collections, bool realistic)
 {
-  std::string out = R"({"_metadata": {"version": "3.0", "dataset_file": "/data/fake/dataset.json"}, "collections": {)";
+  const int corners = realistic ? 80 : 2;
+  std::string out = R"({"_metadata": {"version": "3.0", "dataset_file": "/data/fake/dataset.json"}, )"
+                    R"("sensors": {"hand_camera": {"modality": "rgb"}, "lidar3d": {"modality": "lidar3d"}}, )"
+                    R"("patterns": {"pattern_1": {"corners": [)";
+  for (int i = 0; i < corners; ++i)
+    out += std::string(i ? "," : "") + "{\"id\": " + std::to_string(i) + ", \"x\": 0.0, \"y\": 0.0, \"z\": 0.0}";
+  out += R"(]}}, "collections": {)";
   for (int c = 0; c < collections; ++c)
   {
     char name[16];
     std::snprintf(name, sizeof(name), "%03d", c);
     out += std::string(c ? "," : "") + "\"" + name + "\": {\"labels\": {\"pattern_1\": {";
     out += "\"hand_camera\": {\"detected\": true, \"idxs\": [";
-    const int corners = realistic ? 80 : 2;
-    for (int i = 0; i < corners; ++i)
+    const int seen = c % 5 == 4 ? corners - 1 : corners;
+    for (int i = 0; i < seen; ++i)
       out += std::string(i ? "," : "") + "{\"id\": " + std::to_string(i) + ", \"x\": 312.25, \"y\": 201.5}";
     out += "]}, \"lidar3d\": {\"detected\": " + std::string(c % 3 ? "true" : "false") + ", \"idxs\": [";
     const int points = c % 3 ? (realistic ? 700 : 5) : 0;
@@ -183,20 +210,45 @@ inline std::string datasetJson(int collections, bool realistic)
   return out + "}}";
 }
 
+/** One sensor's state in a readiness message. */
+struct SensorReadiness
+{
+  std::string sensor;
+  bool detected, still, fresh;
+  std::string reason;
+};
+
+/** A recording collect_data: its services, the seed markers and (unless @p readiness is false, as an
+ *  older collect_data) /collect_data/readiness and /collect_data/set_auto_save. */
 class FakeCollectData
 {
 public:
-  FakeCollectData(int collections, bool realistic) : collections_(collections), realistic_(realistic)
+  FakeCollectData(int collections, bool realistic, bool readiness = true) : collections_(collections), realistic_(realistic)
   {
     ros::NodeHandle nh;
     marker_pub_ = nh.advertise<InteractiveMarkerUpdate>("/data_labeler/update", 10);
+    if (readiness)
+    {
+      readiness_pub_ = nh.advertise<ReadinessMsg>("/collect_data/readiness", 1, true);
+      servers_.push_back(nh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+          "/collect_data/set_auto_save", [this](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            ++auto_save_calls_;
+            auto_save_ = req.data;
+            res.success = true;
+            res.message = req.data ? "auto-save on: a collection each time the scene stands still for 2 s" : "auto-save off";
+            return true;
+          }));
+    }
     servers_.push_back(nh.advertiseService<SaveCollection::Request, SaveCollection::Response>(
         "/collect_data/save_collection", [this](SaveCollection::Request&, SaveCollection::Response& res) {
           std::lock_guard<std::mutex> lock(mutex_);
           ++save_calls_;
           res.success = save_succeeds_;
-          res.message = save_succeeds_ ? "Saved collection " + std::to_string(collections_) :
-                                         "Not saved: lidar3d has no message within 0.5 s of hand_camera";
+          char key[16];
+          std::snprintf(key, sizeof(key), "%03d", collections_);
+          res.message = save_succeeds_ ? std::string("saved collection ") + key + " at t = 12.345 s (spread 0.010 s)" :
+                                         "not saved: hand_camera: moving (corners moved 4.1 px)";
           if (save_succeeds_)
           {
             ++collections_;
@@ -248,6 +300,45 @@ public:
     std::lock_guard<std::mutex> lock(mutex_);
     return datasetJson(collections_, realistic_).size();
   }
+  /** Publish a readiness message (its auto_save is the switch's state in this fake). */
+  void publishReadiness(const std::vector<SensorReadiness>& sensors, bool ready, const std::string& message)
+  {
+    ReadinessMsg m;
+    m.header.stamp = ros::Time::now();
+    for (const SensorReadiness& s : sensors)
+    {
+      m.sensors.push_back(s.sensor);
+      m.detected.push_back(s.detected);
+      m.still.push_back(s.still);
+      m.fresh.push_back(s.fresh);
+      m.reasons.push_back(s.reason);
+    }
+    m.ready = ready;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      m.auto_save = auto_save_;
+    }
+    m.message = message;
+    readiness_pub_.publish(m);
+  }
+  bool readinessConnected() const { return readiness_pub_.getNumSubscribers() > 0; }
+  bool autoSave()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return auto_save_;
+  }
+  int autoSaveCalls()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return auto_save_calls_;
+  }
+  /** Add a collection as an auto save would (the next get_dataset has it). */
+  void addCollection()
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++collections_;
+    json_.clear();
+  }
   void publishSeed(const std::string& name, const std::string& frame, double x, double y, double z)
   {
     marker_pub_.publish(poseUpdate("", name, frame, x, y, z, 0.0));
@@ -257,10 +348,12 @@ public:
 private:
   int collections_;
   bool realistic_;
-  ros::Publisher marker_pub_;
+  ros::Publisher marker_pub_, readiness_pub_;
   std::vector<ros::ServiceServer> servers_;
   std::mutex mutex_;
   bool save_succeeds_ = true;
+  bool auto_save_ = false;
+  int auto_save_calls_ = 0;
   int save_calls_ = 0, get_calls_ = 0;
   std::vector<std::string> deleted_;
   std::string json_;

@@ -21,6 +21,12 @@ inline void PrintTo(const QString& s, std::ostream* os)
   *os << '"' << s.toStdString() << '"';
 }
 
+/** ... and a QString streamed into a failure message. */
+inline std::ostream& operator<<(std::ostream& os, const QString& s)
+{
+  return os << s.toStdString();
+}
+
 namespace panel_test
 {
 /** Run the real Qt event loop until @p done() is true or @p timeout_ms passes. */

@@ -45,19 +45,6 @@ bool waitFlags(CalibrationTab& tab, int timeout_ms = 15000)
   return waitFor([&]() { return tab.flagsDone(); }, timeout_ms) && tab.flagsReady();
 }
 
-QTableWidgetItem* flagItem(CalibrationTab& tab, const QString& dest)
-{
-  auto* table = tab.findChild<QTableWidget*>("argsTable");
-  for (int r = 0; r < table->rowCount(); ++r)
-    if (table->item(r, 0) && table->item(r, 0)->data(Qt::UserRole).toString() == dest)
-      return table->item(r, 0);
-  return nullptr;
-}
-
-QString runStatus(CalibrationTab& tab)
-{
-  return tab.findChild<QLabel*>("runStatusLabel")->text();
-}
 }  // namespace
 
 TEST(CalibrationTab, TableIsBuiltFromTheFlagDescription)
@@ -289,12 +276,14 @@ TEST(CalibrationTab, RunPlotsProgressAndShowsResults)
   EXPECT_TRUE(child<QPlainTextEdit>(&tab, "outputEdit")->toPlainText().contains("fake calibrate args: -json"));
   auto* results = child<QTableWidget>(&tab, "resultsTable");
   ASSERT_EQ(results->rowCount(), 2);
-  EXPECT_EQ(results->item(0, 0)->text(), "hand_camera (rgb)");
-  EXPECT_EQ(results->item(0, 1)->text(), "0.412 px");
-  EXPECT_EQ(results->item(0, 2)->text(), "0.31 / 0.012");
+  EXPECT_EQ(results->item(0, 0)->text(), "hand_camera (rgb) · 1 rejected");
+  EXPECT_EQ(results->item(0, 1)->text(), "0.583 / 0.412 px") << "per point / per coordinate";
+  EXPECT_EQ(results->item(0, 2)->text(), "0.409 px (0.5)") << "estimated (configured) noise";
+  EXPECT_EQ(results->item(0, 3)->text(), "0.31 / 0.012");
   EXPECT_EQ(results->item(1, 1)->text(), "10.20 mm");
-  EXPECT_EQ(results->item(1, 3)->text(), "–");
-  EXPECT_TRUE(child<QLabel>(&tab, "resultsSummaryLabel")->text().contains("converged"));
+  EXPECT_EQ(results->item(1, 2)->text(), "10.10 mm (10)");
+  EXPECT_EQ(results->item(1, 4)->text(), "–");
+  EXPECT_TRUE(child<QLabel>(&tab, "resultsVerdictLabel")->text().contains("converged"));
 }
 
 TEST(CalibrationTab, StopTerminatesTheRun)
@@ -312,7 +301,8 @@ TEST(CalibrationTab, StopTerminatesTheRun)
   ASSERT_TRUE(waitFor([&]() { return !tab.running(); }, 6000));
   EXPECT_LT(clock.elapsed(), 5000);
   EXPECT_TRUE(runStatus(tab).contains("Stopped"));
-  EXPECT_EQ(child<QTableWidget>(&tab, "resultsTable")->rowCount(), 0);
+  EXPECT_TRUE(child<QLabel>(&tab, "resultsVerdictLabel")->text().contains("stopped"))
+      << child<QLabel>(&tab, "resultsVerdictLabel")->text().toStdString();
   qunsetenv("FAKE_CALIBRATE_SLEEP");
 }
 

@@ -219,7 +219,7 @@ TEST(CollectDataTab, TreeSaveFailureAndDeleteWithConfirmation)
   EXPECT_EQ(c1->data(0, Qt::UserRole).toString(), "001");
   ASSERT_EQ(c1->childCount(), 2);
   EXPECT_EQ(c1->child(0)->text(0), "hand_camera");
-  EXPECT_EQ(c1->child(0)->text(2), "2");
+  EXPECT_EQ(c1->child(0)->text(2), "2/2");
   EXPECT_TRUE(c1->child(1)->text(1).contains("yes"));
   EXPECT_EQ(c1->child(1)->text(2), "5");
   EXPECT_TRUE(tree->topLevelItem(0)->child(1)->text(1).contains("no"));
@@ -231,7 +231,7 @@ TEST(CollectDataTab, TreeSaveFailureAndDeleteWithConfirmation)
   const int gets = fake.getCalls();
   QTest::mouseClick(child<QPushButton>(&tab, "saveButton"), Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("failed"); }));
-  EXPECT_TRUE(statusOf(&tab).contains("lidar3d has no message within 0.5 s")) << statusOf(&tab).toStdString();
+  EXPECT_TRUE(statusOf(&tab).contains("not saved: hand_camera: moving (corners moved 4.1 px)")) << statusOf(&tab).toStdString();
   ASSERT_TRUE(waitFor([&]() { return fake.getCalls() > gets; }));
 
   // Save succeeds: one more collection in the tree. (Buttons are disabled while a call is in
@@ -240,7 +240,7 @@ TEST(CollectDataTab, TreeSaveFailureAndDeleteWithConfirmation)
   ASSERT_TRUE(waitFor([&]() { return child<QPushButton>(&tab, "saveButton")->isEnabled(); }));
   QTest::mouseClick(child<QPushButton>(&tab, "saveButton"), Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return tree->topLevelItemCount() == 4; }));
-  EXPECT_TRUE(statusOf(&tab).contains("Saved collection 3")) << statusOf(&tab).toStdString();
+  EXPECT_TRUE(statusOf(&tab).contains("saved collection 003 at t = 12.345 s")) << statusOf(&tab).toStdString();
 
   // Delete with nothing selected: a warning, and no call.
   tree->clearSelection();

@@ -13,6 +13,10 @@ namespace atom_rviz_calibration
 constexpr const char* kResultsFileDest = "results_file";
 /** @brief dest of the input dataset flag (pre-filled from the Collect Data tab). */
 constexpr const char* kDatasetDest = "json_file";
+/** @brief dest of the ground-truth flag (-gt; pre-filled when the dataset has one beside it). */
+constexpr const char* kGroundTruthDest = "ground_truth";
+/** @brief dest of the calibrated-description flag (-ox; on by default, written only on a good verdict). */
+constexpr const char* kOutputXacroDest = "output_xacro";
 
 /** @brief One value a calibrate flag takes, as `calibrate --describe-flags` describes it. */
 struct FlagValue

@@ -15,6 +15,9 @@ struct SensorLabelSummary
   QString sensor;
   bool detected = false;
   int num_points = 0;  ///< len(idxs): image corners or LiDAR/depth points on the board
+  /** A camera detection with fewer corners than the pattern has (calibrate's -rpd removes it). */
+  bool partial = false;
+  int expected_points = 0;  ///< the pattern's corner count for a camera (0 when unknown or not a camera)
 };
 
 /** @brief One collection of the dataset. */
@@ -22,6 +25,14 @@ struct CollectionSummary
 {
   QString name;  ///< zero-padded, e.g. "003"
   QVector<SensorLabelSummary> labels;
+  /** Dataset sensors that did not detect the pattern here: calibrate drops the collection unless -uic. */
+  QStringList missing;
+  int sensor_count = 0;  ///< sensors of the dataset
+  int detected_count = 0;
+
+  /** @brief calibrate (without -uic) leaves it out: not every sensor detected the pattern. */
+  bool dropped() const { return !missing.isEmpty(); }
+  bool anyPartial() const;
 };
 
 /** @brief What the Collect Data tab shows of a dataset (parsed off the GUI thread). */
@@ -30,7 +41,9 @@ struct DatasetSummary
   bool ok = false;
   QString error;         ///< why parsing failed (when !ok)
   QString dataset_path;  ///< dataset.json path when the dataset names it (may be empty)
+  QString ground_truth;  ///< a ground-truth file found beside the dataset ("" when none; see findGroundTruth)
   QStringList patterns;
+  QStringList sensors;  ///< the dataset's sensors (its "sensors" section, else every labelled one)
   QVector<CollectionSummary> collections;  ///< sorted by name
 
   /** @brief The collection names, in order. */
@@ -41,9 +54,19 @@ struct DatasetSummary
  * @brief Parse GetDataset's dataset_json (layout: docs/dataset.md) into a DatasetSummary.
  *
  * Collections are sorted by name; a label without `idxs` counts 0 points. The dataset path is
- * taken from `_metadata.dataset_file` (or `_metadata.path`) when present.
+ * taken from `_metadata.dataset_file` (or `_metadata.path`) when present. A camera label is
+ * partial when it has fewer points than `patterns.<p>.corners`; a collection misses the sensors
+ * that did not detect the first pattern (the one calibrate uses by default).
  */
 DatasetSummary summariseDataset(const QByteArray& dataset_json);
+
+/**
+ * @brief A ground truth for @p dataset_path (dataset.json) as calibrate's -gt takes it: the
+ * dataset folder's ground_truth.json or true.urdf, else those of a sibling ground_truth/ folder
+ * (the demo's layout). Touches the file system: call it off the GUI thread.
+ * @return the path, or "" when there is none
+ */
+QString findGroundTruth(const QString& dataset_path);
 
 }  // namespace atom_rviz_calibration
 

@@ -25,6 +25,7 @@ struct ConfigSummary
   QString path;             ///< absolute path of config.yml
   QString package_name;     ///< ROS package it was found in (may be empty)
   QString anchored_sensor;  ///< empty when none
+  QString description_path;  ///< the robot description, resolved (may be empty)
   QVector<SensorInfo> sensors;
   QStringList patterns;
 };

@@ -13,7 +13,8 @@ namespace atom_rviz_calibration
  *
  * The slider works in integer steps of the spin box's unit (steps_per_unit, e.g. 1000: one step
  * is a millimetre of a value in metres). valueEdited() is emitted for every change that did not
- * come from setValue(), so following a remote value never echoes it back.
+ * come from setValue(), so following a remote value never echoes it back; a value set while the
+ * spin box has the keyboard focus is shown once editing ends (unless the user entered one).
  */
 class SliderSpinBox : public QWidget
 {
@@ -32,7 +33,7 @@ public:
   void setChildNames(const QString& prefix);
 
   double value() const;
-  /** @brief Show @p value without emitting valueEdited(). */
+  /** @brief Show @p value without emitting valueEdited() (deferred while the spin box has the focus). */
   void setValue(double value);
   /** @brief True while the user holds the slider's handle. */
   bool isDragging() const;
@@ -46,10 +47,14 @@ Q_SIGNALS:
 
 private:
   int sliderPosition(double value) const;
+  void display(double value);
 
   QSlider* slider_;
   QDoubleSpinBox* spin_;
   double steps_per_unit_ = 1.0;
+  double pending_ = 0.0;
+  bool has_pending_ = false;
+  bool edited_ = false;  // the user entered a value since the focus came
 };
 
 }  // namespace atom_rviz_calibration

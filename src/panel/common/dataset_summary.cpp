@@ -1,13 +1,24 @@
 #include "atom_rviz_calibration/common/dataset_summary.h"
 
+#include <QDir>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QMap>
 
 #include <algorithm>
 
 namespace atom_rviz_calibration
 {
+bool CollectionSummary::anyPartial() const
+{
+  for (const SensorLabelSummary& l : labels)
+    if (l.partial)
+      return true;
+  return false;
+}
+
 QStringList DatasetSummary::collectionNames() const
 {
   QStringList names;
@@ -32,8 +43,19 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json)
   const QJsonObject meta = root.value("_metadata").toObject();
   out.dataset_path = meta.value("dataset_file").toString(meta.value("path").toString());
   const QJsonObject patterns = root.value("patterns").toObject();
+  QMap<QString, int> corners;
   for (auto it = patterns.begin(); it != patterns.end(); ++it)
+  {
     out.patterns << it.key();
+    corners.insert(it.key(), it.value().toObject().value("corners").toArray().size());
+  }
+  const QJsonObject sensors = root.value("sensors").toObject();
+  QMap<QString, QString> modality;
+  for (auto it = sensors.begin(); it != sensors.end(); ++it)
+  {
+    out.sensors << it.key();
+    modality.insert(it.key(), it.value().toObject().value("modality").toString());
+  }
 
   const QJsonObject collections = root.value("collections").toObject();
   for (auto c = collections.begin(); c != collections.end(); ++c)
@@ -54,10 +76,35 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json)
         ls.sensor = s.key();
         ls.detected = label.value("detected").toBool(false);
         ls.num_points = label.value("idxs").toArray().size();
+        if (modality.value(ls.sensor) == "rgb" && corners.value(ls.pattern) > 0)
+        {
+          ls.expected_points = corners.value(ls.pattern);
+          ls.partial = ls.detected && ls.num_points < ls.expected_points;
+        }
         cs.labels.push_back(ls);
       }
     }
     out.collections.push_back(cs);
+  }
+  if (out.sensors.isEmpty())  // no sensors section: every sensor with a label
+    for (const CollectionSummary& c : out.collections)
+      for (const SensorLabelSummary& l : c.labels)
+        if (!out.sensors.contains(l.sensor))
+          out.sensors << l.sensor;
+  const QString first = out.patterns.value(0);
+  for (CollectionSummary& c : out.collections)
+  {
+    c.sensor_count = out.sensors.size();
+    for (const QString& s : out.sensors)
+    {
+      bool seen = false;
+      for (const SensorLabelSummary& l : c.labels)
+        seen = seen || (l.sensor == s && l.pattern == first && l.detected && l.num_points > 0);
+      if (seen)
+        ++c.detected_count;
+      else
+        c.missing << s;
+    }
   }
   // Zero-padded names sort correctly as strings; sort by length first for names past "999".
   std::sort(out.collections.begin(), out.collections.end(), [](const CollectionSummary& a, const CollectionSummary& b) {
@@ -65,6 +112,19 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json)
   });
   out.ok = true;
   return out;
+}
+
+QString findGroundTruth(const QString& dataset_path)
+{
+  if (dataset_path.isEmpty())
+    return {};
+  const QDir here = QFileInfo(dataset_path).absoluteDir();
+  for (const QString& candidate : { here.filePath("ground_truth.json"), here.filePath("true.urdf"),
+                                    here.filePath("../ground_truth/ground_truth.json"),
+                                    here.filePath("../ground_truth/true.urdf") })
+    if (QFileInfo(candidate).isFile())
+      return QFileInfo(candidate).absoluteFilePath();
+  return {};
 }
 
 }  // namespace atom_rviz_calibration

@@ -28,7 +28,15 @@ SliderSpinBox::SliderSpinBox(QWidget* parent)
       const QSignalBlocker block(slider_);
       slider_->setValue(sliderPosition(v));
     }
+    edited_ = true;
     Q_EMIT valueEdited(v);
+  });
+  // A value shown while the user types in the spin box waits until the typing is done.
+  connect(spin_, &QDoubleSpinBox::editingFinished, this, [this]() {
+    if (has_pending_ && !edited_)
+      display(pending_);
+    has_pending_ = false;
+    edited_ = false;
   });
 }
 
@@ -59,6 +67,17 @@ double SliderSpinBox::value() const
 }
 
 void SliderSpinBox::setValue(double value)
+{
+  if (spin_->hasFocus())
+  {
+    pending_ = value;  // never change the text under the cursor
+    has_pending_ = true;
+    return;
+  }
+  display(value);
+}
+
+void SliderSpinBox::display(double value)
 {
   const QSignalBlocker b1(slider_);
   const QSignalBlocker b2(spin_);

@@ -24,9 +24,11 @@ class ValueEditor;
  *
  * One row per flag (grouped, with a title row per group): a check box with the flag and its
  * label, and an editor per value. Required flags have no check box; the results-file flag has no
- * row (the tab passes its own). Editing a value ticks its flag. Settings are saved by dest and
- * survive flags that calibrate no longer has; what is loaded (or pre-filled) before the flags
- * arrive is applied when they do.
+ * row (the tab passes its own). Editing a value ticks its flag. Some values are suggested from
+ * the dataset and the config (-json, -gt, -ox): a suggestion turns its flag on unless the user
+ * chose otherwise, and never replaces a value the user gave. Settings are saved by dest (an
+ * untouched suggestion is not: it is suggested again) and survive flags that calibrate no
+ * longer has; what is loaded (or pre-filled) before the flags arrive is applied when they do.
  */
 class ArgumentTable : public QObject
 {
@@ -56,8 +58,17 @@ public:
 
   /** @brief The config's sensors, for sensor selections. */
   void setSensors(const QStringList& sensors);
-  /** @brief The dataset: its path pre-fills the dataset flag, its collections the collection selections. */
-  void setDataset(const QStringList& collections, const QString& dataset_path);
+  /**
+   * @brief The dataset: its path pre-fills the dataset flag, its collections the collection
+   * selections, a ground truth beside it turns -gt on, and -ox is suggested beside it.
+   */
+  void setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth = {});
+  /** @brief The config's robot description (its name and folder name the suggested -ox file). */
+  void setDescription(const QString& description_path);
+  /** @brief Where -ox is suggested: `<dataset folder>/<description name>_calibrated.<ext>` (else the description's folder). */
+  QString suggestedOutput() const;
+  /** @brief True while @p dest holds the value suggested here and the user has not touched it. */
+  bool isSuggested(const QString& dest) const;
 
   /** @brief Help as HTML: every flag by group, its syntax, what it does, default, range and unit. */
   QString helpHtml() const;
@@ -81,6 +92,7 @@ private:
   void addFlagRow(const Flag& flag);
   void applyState(const QString& dest, const FlagState& state);
   void applyDataset();
+  void suggest(const QString& dest, const QString& value);
   void onEdited(const QString& dest);
 
   QTableWidget* table_;
@@ -90,7 +102,10 @@ private:
   QStringList sensors_;
   QStringList collections_;
   QString dataset_path_;
-  QString auto_dataset_;  // the dataset value filled in here (replaced when the dataset moves)
+  QString ground_truth_;
+  QString description_path_;
+  QMap<QString, QString> auto_values_;  // dest -> the value suggested here (replaced when the dataset moves)
+  QSet<QString> touched_;              // dests the user (or a loaded layout) set
   bool ready_ = false;
   bool loading_ = false;
 };

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QTemporaryDir>
 #include <QWidget>
 
@@ -11,6 +12,7 @@
 
 #include "atom_rviz_calibration/common/flags_client.h"
 #include "atom_rviz_calibration/common/panel_types.h"
+#include "atom_rviz_calibration/tabs/calibration/output_guard.h"
 
 namespace Ui
 {
@@ -27,7 +29,10 @@ class RunControl;
 /**
  * @brief Calibration tab: the command line and the run (a child process, no shell) above four
  * pages: the calibrate arguments (a table built from `calibrate --describe-flags`), the live
- * progress plots, calibrate's output and the per-sensor results.
+ * progress plots, calibrate's output and the verdict with the per-sensor results.
+ *
+ * -ox is written through an OutputGuard (only a converged run replaces the previous file); the
+ * results of each run are kept beside its dataset and shown again when RViz reopens the layout.
  */
 class CalibrationTab : public QWidget
 {
@@ -65,13 +70,17 @@ public:
   QString commandLine() const;
   /** @brief The results file this tab passes (-rf) and reads. */
   QString resultsFile() const { return results_file_; }
+  /** @brief Where the last run's results were kept (beside its dataset; "" when none). */
+  QString lastResultsFile() const { return last_results_; }
+  /** @brief Name of the kept results file in the dataset's folder. */
+  static constexpr const char* kResultsName = "calibration_results.json";
   bool running() const;
   ProgressCharts* charts();
 
 public Q_SLOTS:
   void setConfig(const atom_rviz_calibration::ConfigSummary& summary);
-  /** @brief The Collect Data tab's dataset: collection names and dataset.json path. */
-  void setDataset(const QStringList& collections, const QString& dataset_path);
+  /** @brief The Collect Data tab's dataset: collection names, dataset.json path, a ground truth beside it. */
+  void setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth = {});
 
 Q_SIGNALS:
   void settingsChanged();
@@ -84,6 +93,9 @@ private Q_SLOTS:
 private:
   void onFlags(const FlagsReply& reply);
   void onArgumentsChanged();
+  void onRunFinished(int exit_code, double seconds);
+  void keepResults(double seconds);
+  QString runStatusLabelText() const;
   void updateCommandLine();
   void updateButtons();
 
@@ -94,8 +106,12 @@ private:
   ResultsView* results_;
   QTemporaryDir temp_dir_;
   QString results_file_;
+  QString last_results_;
+  QString run_dataset_;
+  OutputGuard output_;
   QString flags_error_;
   bool flags_done_ = false;
+  QElapsedTimer flags_clock_;
 };
 
 }  // namespace atom_rviz_calibration

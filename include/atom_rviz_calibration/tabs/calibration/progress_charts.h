@@ -5,6 +5,8 @@
 #include <QVector>
 #include <QWidget>
 
+class QLabel;
+
 namespace QtCharts
 {
 class QChart;
@@ -18,7 +20,8 @@ namespace atom_rviz_calibration
 {
 /**
  * @brief Live plots of one calibrate run: total error, and per-sensor RMS residual, against the
- * solver iteration (log-scale y; pixels on the left axis, metres on the right).
+ * solver iteration (log-scale y; pixels on the left axis, metres on the right; the legend is a
+ * label under the plot that wraps to the panel's width).
  */
 class ProgressCharts : public QWidget
 {
@@ -48,6 +51,11 @@ public:
   int pointCount() const;
   /** @brief Number of per-sensor series (tests). */
   int sensorSeriesCount() const { return sensor_series_.size(); }
+  /** @brief The pixel (left) and metre (right) axes of the per-sensor chart (tests). */
+  const QtCharts::QLogValueAxis* pixelAxis() const { return px_axis_; }
+  const QtCharts::QLogValueAxis* metreAxis() const { return m_axis_; }
+  /** @brief How many labelled ticks @p axis shows over its range (a log axis labels the powers of its base). */
+  static int labelledTicks(const QtCharts::QLogValueAxis* axis);
 
 private:
   struct Range
@@ -57,6 +65,7 @@ private:
     void add(double v);
   };
   static void fitLogAxis(QtCharts::QLogValueAxis* axis, const Range& r);
+  void updateLegend();
 
   QtCharts::QChartView* total_view_;
   QtCharts::QChartView* sensor_view_;
@@ -67,6 +76,7 @@ private:
   QtCharts::QLogValueAxis* px_axis_;
   QtCharts::QLogValueAxis* m_axis_;
   QMap<QString, QtCharts::QLineSeries*> sensor_series_;
+  QLabel* legend_;  ///< below the chart: wraps instead of being clipped
   Range total_range_, px_range_, m_range_;
   int max_iteration_ = 0;
 };

@@ -40,16 +40,19 @@ public:
   /** @brief True when the last run ended because stop() was asked. */
   bool stopRequested() const { return stop_requested_; }
 
-  /** @brief Show @p text in the run status line (red when @p error). */
-  void setStatus(const QString& text, bool error = false);
+  /** @brief Show @p text in the run status line (red when @p error; amber when also @p warning). */
+  void setStatus(const QString& text, bool error = false, bool warning = false);
 
 Q_SIGNALS:
   /** @brief The run state changed (started, failed to start, ended). */
   void runningChanged(bool running);
   /** @brief calibrate could not be started (the status line says why). */
   void startFailed();
-  /** @brief The run ended (after its last output); the results file can be read now. */
-  void finished(bool success);
+  /**
+   * @brief The run ended (after its last output); the results file can be read now.
+   * @param exit_code calibrate's exit code (0 converged, 3 converged with outliers, 130 stopped, …), -1 when it crashed
+   */
+  void finished(int exit_code, double seconds);
 
 private:
   void onOutput();

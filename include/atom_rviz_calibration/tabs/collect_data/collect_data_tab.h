@@ -1,6 +1,7 @@
 #pragma once
 
 #include <QMap>
+#include <QTimer>
 #include <QWidget>
 
 #include <array>
@@ -23,14 +24,16 @@ class CollectDataTab;
 namespace atom_rviz_calibration
 {
 class MarkerMirror;
+class ReadinessView;
 class SliderSpinBox;
 
 /**
- * @brief Collect Data tab: the collections tree, LiDAR seed positioning, Save / Delete Collection.
+ * @brief Collect Data tab: the live "ready to save" lights and the auto-save switch
+ * (ReadinessView), the collections tree, LiDAR seed positioning, Save / Delete Collection.
  *
  * The tree is rebuilt from /collect_data/get_dataset (fetched and parsed on a worker) after every
- * save or delete and on Refresh. The LiDAR seed markers of the `data_labeler` marker server are
- * moved and followed through a MarkerMirror.
+ * save or delete, on Refresh and, while auto-save is on, every few seconds. The LiDAR seed markers
+ * of the `data_labeler` marker server are moved and followed through a MarkerMirror.
  */
 class CollectDataTab : public QWidget
 {
@@ -47,6 +50,7 @@ public:
 
   BackendLink* backend() { return backend_; }
   MarkerMirror* markers() { return markers_; }
+  ReadinessView* readiness() { return readiness_; }
   /** @brief The collection selected in the tree ("" when none). */
   QString selectedCollection() const { return selected_; }
   const DatasetSummary& dataset() const { return dataset_; }
@@ -56,8 +60,11 @@ public Q_SLOTS:
   void onRefreshClicked();
 
 Q_SIGNALS:
-  /** @brief The dataset changed: its collections (names in order) and its path when known. */
-  void datasetChanged(const QStringList& collections, const QString& dataset_path);
+  /**
+   * @brief The dataset changed: its collections (names in order), its path and a ground truth
+   * found beside it ("" when unknown / none).
+   */
+  void datasetChanged(const QStringList& collections, const QString& dataset_path, const QString& ground_truth);
   void settingsChanged();
 
 private Q_SLOTS:
@@ -87,6 +94,8 @@ private:
   std::array<SliderSpinBox*, 3> axes_{};
   BackendLink* backend_;
   MarkerMirror* markers_;
+  ReadinessView* readiness_;
+  QTimer auto_refresh_;
   QMap<QString, QString> seed_frames_;  // LiDAR -> its data frame (the seed's frame until the server names one)
   DatasetSummary dataset_;
   QString selected_;

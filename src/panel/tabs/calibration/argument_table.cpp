@@ -1,5 +1,7 @@
 #include "atom_rviz_calibration/tabs/calibration/argument_table.h"
 
+#include <QDir>
+#include <QFileInfo>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QJsonArray>
@@ -45,7 +47,10 @@ ArgumentTable::ArgumentTable(QTableWidget* table, QObject* parent) : QObject(par
   table_->verticalHeader()->setDefaultSectionSize(kRowHeight);
   connect(table_, &QTableWidget::itemChanged, this, [this](QTableWidgetItem* item) {
     if (!loading_ && item->column() == 0 && !item->data(Qt::UserRole).toString().isEmpty())
+    {
+      touched_.insert(item->data(Qt::UserRole).toString());  // ticked or unticked by the user
       Q_EMIT changed();
+    }
   });
 }
 
@@ -167,6 +172,7 @@ void ArgumentTable::onEdited(const QString& dest)
   if (loading_)
     return;
   const Row& row = rows_[dest];
+  touched_.insert(dest);
   // Editing a value ticks its flag: nobody types a seed they do not want used.
   if (row.item->flags() & Qt::ItemIsUserCheckable)
   {
@@ -208,6 +214,7 @@ void ArgumentTable::applyState(const QString& dest, const FlagState& state)
 
 void ArgumentTable::setState(const QString& dest, bool on, const QStringList& values)
 {
+  touched_.insert(dest);
   FlagState s{ on, values };
   if (!ready_)
   {
@@ -256,14 +263,63 @@ void ArgumentTable::setSensors(const QStringList& sensors)
       e->setSensors(sensors);
 }
 
-void ArgumentTable::setDataset(const QStringList& collections, const QString& dataset_path)
+void ArgumentTable::setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth)
 {
   if (!collections.isEmpty())
     collections_ = collections;
   if (!dataset_path.isEmpty())
+  {
     dataset_path_ = dataset_path;
+    ground_truth_ = ground_truth;  // known together: a dataset without one clears it
+  }
   if (ready_)
     applyDataset();
+}
+
+void ArgumentTable::setDescription(const QString& description_path)
+{
+  description_path_ = description_path;
+  if (ready_)
+    applyDataset();
+}
+
+QString ArgumentTable::suggestedOutput() const
+{
+  const QString folder = !dataset_path_.isEmpty() ? QFileInfo(dataset_path_).absolutePath()
+                         : !description_path_.isEmpty() ? QFileInfo(description_path_).absolutePath()
+                                                        : QString();
+  if (folder.isEmpty())
+    return {};
+  // demo_robot.urdf -> demo_robot_calibrated.urdf; robot.urdf.xacro -> robot_calibrated.urdf.xacro
+  const QFileInfo description(description_path_.isEmpty() ? QStringLiteral("robot.urdf") : description_path_);
+  const QString base = description.completeBaseName().section(QLatin1Char('.'), 0, 0);
+  const QString suffix = description.fileName().mid(base.size());
+  return QDir(folder).filePath(base + QStringLiteral("_calibrated") + (suffix.isEmpty() ? QStringLiteral(".urdf") : suffix));
+}
+
+void ArgumentTable::suggest(const QString& dest, const QString& value)
+{
+  ValueEditor* e = editor(dest);
+  if (!e)
+    return;
+  const QString typed = e->text();
+  if (!typed.isEmpty() && typed != auto_values_.value(dest))
+    return;  // a value the user gave is never replaced
+  auto_values_.insert(dest, value);
+  if (typed != value)
+    e->setText(value);
+  const Row& row = rows_[dest];
+  if ((row.item->flags() & Qt::ItemIsUserCheckable) && !touched_.contains(dest))
+  {
+    const QSignalBlocker block(table_);
+    row.item->setCheckState(value.isEmpty() ? Qt::Unchecked : Qt::Checked);  // on by default when there is one
+  }
+}
+
+bool ArgumentTable::isSuggested(const QString& dest) const
+{
+  const ValueEditor* e = editor(dest);
+  return e && !touched_.contains(dest) && auto_values_.contains(dest) && e->text() == auto_values_.value(dest);
 }
 
 void ArgumentTable::applyDataset()
@@ -277,85 +333,14 @@ void ArgumentTable::applyDataset()
       if (!on && !e->datasetValue().isEmpty())
         e->setText(e->datasetValue());  // pre-filled, not turned on
     }
-  ValueEditor* dataset = editor(kDatasetDest);
-  if (dataset && !dataset_path_.isEmpty())
+  if (!dataset_path_.isEmpty())
   {
-    const QString typed = dataset->text();
-    if (typed.isEmpty() || typed == auto_dataset_)
-    {
-      auto_dataset_ = dataset_path_;
-      dataset->setText(dataset_path_);  // a path the user typed is never replaced
-    }
+    suggest(kDatasetDest, dataset_path_);
+    suggest(kGroundTruthDest, ground_truth_);
   }
+  suggest(kOutputXacroDest, suggestedOutput());
   if (!loading_)
     Q_EMIT changed();
-}
-
-QString ArgumentTable::helpHtml() const
-{
-  QString text = "<p><b>rosrun atom_rviz_calibration calibrate</b> arguments:</p><table>";
-  QString group;
-  for (const Flag& f : flags_.flags)
-  {
-    if (f.group != group)
-    {
-      group = f.group;
-      text += QStringLiteral("<tr><td colspan=\"2\"><br><b>%1</b></td></tr>").arg(flags_.groupTitle(group).toHtmlEscaped());
-    }
-    const QString summary = f.valueSummary();
-    text += QStringLiteral("<tr><td><tt>%1&nbsp;%2</tt>&nbsp;&nbsp;</td><td>%3%4</td></tr>")
-                .arg(f.name, f.syntax().toHtmlEscaped(), f.help.toHtmlEscaped(),
-                     summary.isEmpty() ? QString() : QStringLiteral(" <i>(%1)</i>").arg(summary.toHtmlEscaped()));
-  }
-  return text + "</table>";
-}
-
-void ArgumentTable::save(rviz::Config config) const
-{
-  const FlagStates all = states();
-  for (auto it = all.begin(); it != all.end(); ++it)
-  {
-    rviz::Config c = config.mapMakeChild(it.key());
-    c.mapSetValue("On", it->on);
-    if (it->values.size() == 1)
-      c.mapSetValue("Value", it->values.first());
-    else if (it->values.size() > 1)
-    {
-      rviz::Config list = c.mapMakeChild("Values");
-      for (const QString& v : it->values)
-        list.listAppendNew().setValue(v);
-    }
-  }
-}
-
-void ArgumentTable::load(const rviz::Config& config)
-{
-  FlagStates loaded;
-  for (rviz::Config::MapIterator it = config.mapIterator(); it.isValid(); it.advance())
-  {
-    const rviz::Config c = it.currentChild();
-    if (c.getType() != rviz::Config::Map)
-      continue;  // not a flag entry: ignored
-    FlagState s;
-    c.mapGetBool("On", &s.on);
-    QString value;
-    if (c.mapGetString("Value", &value))
-      s.values << value;
-    const rviz::Config list = c.mapGetChild("Values");
-    for (int i = 0; i < list.listLength(); ++i)
-      s.values << list.listChildAt(i).getValue().toString();
-    loaded.insert(it.currentKey(), s);
-  }
-  if (!ready_)
-  {
-    pending_ = loaded;
-    return;
-  }
-  loading_ = true;
-  for (auto it = loaded.begin(); it != loaded.end(); ++it)
-    applyState(it.key(), it.value());
-  loading_ = false;
-  Q_EMIT changed();
 }
 
 }  // namespace atom_rviz_calibration

@@ -3,8 +3,12 @@
 #include <QApplication>
 #include <QClipboard>
 #include <QFile>
+#include <QFileInfo>
 #include <QMessageBox>
+#include <QSaveFile>
 #include <QTimer>
+
+#include <ros/console.h>
 
 #include "atom_rviz_calibration/common/command_line.h"
 #include "atom_rviz_calibration/tabs/calibration/argument_table.h"
@@ -20,7 +24,9 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   ui_->setupUi(this);
   table_ = new ArgumentTable(ui_->argsTable, this);
   run_ = new RunControl(ui_->outputEdit, ui_->runStatusLabel, this);
-  results_ = new ResultsView(ui_->resultTabs, ui_->chartsHost, ui_->resultsTable, ui_->resultsSummaryLabel, this);
+  results_ = new ResultsView({ ui_->resultTabs, ui_->chartsHost, ui_->resultsVerdictLabel, ui_->resultsSummaryLabel,
+                               ui_->resultsTable, ui_->resultsIssuesList },
+                             this);
   results_file_ = temp_dir_.isValid() ? temp_dir_.filePath("results.json") : QString();
 
   QFont mono = ui_->outputEdit->font();
@@ -38,7 +44,7 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   connect(table_, &ArgumentTable::changed, this, &CalibrationTab::onArgumentsChanged);
   connect(run_, &RunControl::runningChanged, this, &CalibrationTab::updateButtons);
   connect(run_, &RunControl::startFailed, this, [this]() { results_->showNoResults("calibrate did not start."); });
-  connect(run_, &RunControl::finished, this, [this]() { results_->loadResults(results_file_); });
+  connect(run_, &RunControl::finished, this, &CalibrationTab::onRunFinished);
   connect(results_, &ResultsView::progressStatus, this, [this](const QString& text, bool error) {
     if (run_->running() || !run_->stopRequested())
       run_->setStatus(text, error);
@@ -72,6 +78,7 @@ void CalibrationTab::refreshFlags()
   if (flags_client_->tool()->busy())
     return;
   flags_done_ = false;
+  flags_clock_.start();
   flags_client_->fetch([this](const FlagsReply& reply) { onFlags(reply); });
 }
 
@@ -83,6 +90,7 @@ bool CalibrationTab::flagsReady() const
 void CalibrationTab::onFlags(const FlagsReply& reply)
 {
   flags_done_ = true;
+  ROS_INFO("ATOM Calibration panel: calibrate --describe-flags answered in %.1f s", flags_clock_.elapsed() / 1000.0);
   if (!reply.ok)
   {
     flags_error_ = reply.error;
@@ -170,8 +178,54 @@ void CalibrationTab::onCalibrateClicked()
   if (!results_file_.isEmpty())
     QFile::remove(results_file_);  // never show a previous run's results as this one's
   results_->reset();
-  run_->start(arguments(), commandLine());
+  const Flag* ox = table_->flags().find(kOutputXacroDest);
+  // calibrate writes -ox beside the target; only a converged run replaces the previous file.
+  const QStringList args = ox ? output_.prepare(arguments(), ox->name) : arguments();
+  run_dataset_ = table_->states().value(kDatasetDest).values.value(0);
+  run_->start(args, commandLine());
   Q_EMIT settingsChanged();
+}
+
+void CalibrationTab::onRunFinished(int exit_code, double seconds)
+{
+  CalibrationResults r = results_->loadResults(results_file_);
+  Verdict verdict = r.ok ? r.verdict
+                         : (run_->stopRequested() || exit_code == 130) ? Verdict::Stopped
+                         : exit_code == 0 ? Verdict::Converged
+                                          : Verdict::Failed;
+  if (run_->stopRequested() && verdict != Verdict::Stopped)
+    verdict = Verdict::Stopped;  // stopped while writing: what it wrote is not what was asked for
+  if (!r.ok)
+    results_->showVerdict(verdict, QString());  // no results file: the exit code still tells
+  const OutputGuard::Note note = output_.finish(verdict);
+  if (!note.text.isEmpty())
+  {
+    results_->showOutputNote(note.text, note.warn);
+    run_->setStatus(runStatusLabelText() + QStringLiteral(" ") + note.text, verdict != Verdict::Converged,
+                    verdict == Verdict::ConvergedWithOutliers);
+  }
+  if (r.ok)
+    keepResults(seconds);
+}
+
+QString CalibrationTab::runStatusLabelText() const
+{
+  return ui_->runStatusLabel->text();
+}
+
+void CalibrationTab::keepResults(double)
+{
+  // The results outlive RViz next to the dataset (the tab's own -rf file is temporary).
+  QFile in(results_file_);
+  if (run_dataset_.isEmpty() || !in.open(QIODevice::ReadOnly))
+    return;
+  const QString kept = QFileInfo(run_dataset_).absoluteDir().filePath(kResultsName);
+  QSaveFile out(kept);
+  if (out.open(QIODevice::WriteOnly) && out.write(in.readAll()) >= 0 && out.commit())
+  {
+    last_results_ = kept;
+    Q_EMIT settingsChanged();
+  }
 }
 
 bool CalibrationTab::running() const
@@ -192,12 +246,13 @@ void CalibrationTab::setConfig(const ConfigSummary& summary)
   for (const SensorInfo& s : summary.sensors)
     sensors << s.name;
   table_->setSensors(sensors);
+  table_->setDescription(summary.description_path);
   updateCommandLine();
 }
 
-void CalibrationTab::setDataset(const QStringList& collections, const QString& dataset_path)
+void CalibrationTab::setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth)
 {
-  table_->setDataset(collections, dataset_path);
+  table_->setDataset(collections, dataset_path, ground_truth);
   updateCommandLine();
 }
 
@@ -207,6 +262,8 @@ void CalibrationTab::save(rviz::Config config) const
 {
   table_->save(config.mapMakeChild("Arguments"));
   config.mapSetValue("Result Tab", ui_->resultTabs->currentIndex());
+  if (!last_results_.isEmpty())
+    config.mapSetValue("Results File", last_results_);
 }
 
 void CalibrationTab::load(const rviz::Config& config)
@@ -214,6 +271,13 @@ void CalibrationTab::load(const rviz::Config& config)
   const rviz::Config arguments = config.mapGetChild("Arguments");
   if (arguments.isValid())
     table_->load(arguments);
+  QString results;
+  if (config.mapGetString("Results File", &results) && !results.isEmpty() && QFileInfo(results).isFile())
+  {
+    last_results_ = results;
+    results_->loadResults(results);  // the last run's verdict and table, as they were
+    results_->showOutputNote(QStringLiteral("Results of the last run, read from %1.").arg(results), false);
+  }
   int tab = 0;
   if (config.mapGetInt("Result Tab", &tab))
     ui_->resultTabs->setCurrentIndex(tab);

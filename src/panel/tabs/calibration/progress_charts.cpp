@@ -1,6 +1,7 @@
 #include "atom_rviz_calibration/tabs/calibration/progress_charts.h"
 
 #include <QGraphicsLayout>
+#include <QLabel>
 #include <QVBoxLayout>
 #include <QtCharts/QChart>
 #include <QtCharts/QChartView>
@@ -81,6 +82,7 @@ ProgressCharts::ProgressCharts(QWidget* parent) : QWidget(parent)
   total_view_->setMinimumHeight(110);
 
   QChart* sensors = makeChart("Per-sensor RMS residual per iteration");
+  sensors->legend()->hide();  // the legend below wraps to the panel's width instead of being clipped
   sensor_x_ = styledAxis(new QValueAxis, QString());  // the titles say "per iteration": room for labels
   sensor_x_->setLabelFormat("%d");
   sensor_x_->setTickCount(6);
@@ -95,8 +97,17 @@ ProgressCharts::ProgressCharts(QWidget* parent) : QWidget(parent)
   sensor_view_->setRenderHint(QPainter::Antialiasing);
   sensor_view_->setMinimumHeight(150);
 
+  legend_ = new QLabel(this);
+  legend_->setObjectName("sensorLegend");
+  legend_->setWordWrap(true);
+  legend_->setTextFormat(Qt::RichText);
+  QFont lf = legend_->font();
+  lf.setPointSizeF(std::max(7.0, lf.pointSizeF() - 1));
+  legend_->setFont(lf);
+
   layout->addWidget(total_view_, 2);
   layout->addWidget(sensor_view_, 3);
+  layout->addWidget(legend_, 0);
   reset();
 }
 
@@ -120,18 +131,47 @@ void ProgressCharts::reset()
   m_axis_->setRange(0.001, 0.1);
   px_axis_->setVisible(false);
   m_axis_->setVisible(false);
+  legend_->clear();
+  legend_->hide();
 }
 
 void ProgressCharts::fitLogAxis(QLogValueAxis* axis, const Range& r)
 {
   if (!r.any)
     return;
-  // Whole decades, so the log axis always shows labelled ticks.
+  // Whole decades, so the log axis always shows labelled ticks; a log axis labels only powers of
+  // its base, so a range of one decade gets three ticks per decade (1, 2.15, 4.64, 10).
   const double lo = std::pow(10.0, std::floor(std::log10(r.lo)));
   double hi = std::pow(10.0, std::ceil(std::log10(r.hi)));
   if (hi <= lo)
     hi = lo * 10;
+  const double decades = std::log10(hi / lo);
+  axis->setBase(decades >= 2.0 - 1e-9 ? 10.0 : std::pow(10.0, 1.0 / 3.0));
   axis->setRange(lo, hi);
+}
+
+int ProgressCharts::labelledTicks(const QLogValueAxis* axis)
+{
+  const double base = axis->base();
+  const double lo = axis->min(), hi = axis->max();
+  int n = 0;
+  for (int k = static_cast<int>(std::floor(std::log(lo) / std::log(base))) - 1;
+       k <= static_cast<int>(std::ceil(std::log(hi) / std::log(base))) + 1; ++k)
+  {
+    const double v = std::pow(base, k);
+    if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9))
+      ++n;
+  }
+  return n;
+}
+
+void ProgressCharts::updateLegend()
+{
+  QStringList items;
+  for (auto it = sensor_series_.begin(); it != sensor_series_.end(); ++it)
+    items << QStringLiteral("<span style=\"color:%1\">■</span>&nbsp;%2").arg(it.value()->color().name(), it.value()->name().toHtmlEscaped());
+  legend_->setText(items.join(QStringLiteral(" &nbsp; ")));
+  legend_->setVisible(!items.isEmpty());
 }
 
 void ProgressCharts::addIteration(int iteration, double total_error, const QStringList& names,
@@ -160,6 +200,7 @@ void ProgressCharts::addIteration(int iteration, double total_error, const QStri
       s->attachAxis(metres ? m_axis_ : px_axis_);
       (metres ? m_axis_ : px_axis_)->setVisible(true);
       sensor_series_.insert(names[i], s);
+      updateLegend();
     }
     if (rms[i] > 0 && std::isfinite(rms[i]))
     {

@@ -101,24 +101,28 @@ void RunControl::onFinished(int exit_code, QProcess::ExitStatus status)
   process_ = nullptr;
   p->deleteLater();
   const double secs = clock_.elapsed() / 1000.0;
-  const bool ok = !stop_requested_ && status == QProcess::NormalExit && exit_code == 0;
+  const bool crashed = status == QProcess::CrashExit;
   if (stop_requested_)
     setStatus(QStringLiteral("Stopped after %1 s.").arg(secs, 0, 'f', 1), true);
-  else if (status == QProcess::CrashExit)
+  else if (crashed)
     setStatus(QStringLiteral("calibrate crashed after %1 s (see Output).").arg(secs, 0, 'f', 1), true);
+  else if (exit_code == 3)
+    setStatus(QStringLiteral("calibrate finished in %1 s: converged with outliers (exit code 3) — see Results.")
+                  .arg(secs, 0, 'f', 1),
+              true, true);
   else if (exit_code != 0)
     setStatus(QStringLiteral("calibrate failed (exit code %1) after %2 s — see Output.").arg(exit_code).arg(secs, 0, 'f', 1),
               true);
   else
     setStatus(QStringLiteral("calibrate finished in %1 s.").arg(secs, 0, 'f', 1));
   Q_EMIT runningChanged(false);
-  Q_EMIT finished(ok);
+  Q_EMIT finished(crashed ? -1 : exit_code, secs);
 }
 
-void RunControl::setStatus(const QString& text, bool error)
+void RunControl::setStatus(const QString& text, bool error, bool warning)
 {
   status_->setText(text);
-  status_->setStyleSheet(error ? "color: #c62828;" : "");
+  status_->setStyleSheet(!error ? "" : warning ? "color: #e68a00;" : "color: #c62828;");
 }
 
 }  // namespace atom_rviz_calibration

@@ -12,6 +12,7 @@
 #include "atom_rviz_calibration/common/marker_mirror.h"
 #include "atom_rviz_calibration/common/slider_spin_box.h"
 #include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
+#include "atom_rviz_calibration/tabs/collect_data/readiness_view.h"
 #include "ui_collect_data_tab.h"
 
 namespace atom_rviz_calibration
@@ -19,6 +20,7 @@ namespace atom_rviz_calibration
 namespace
 {
 const char* kNode = "collect_data";
+constexpr int kAutoRefreshMs = 3000;  // while auto-save is on, the tree is re-read this often
 }  // namespace
 
 CollectDataTab::CollectDataTab(QWidget* parent)
@@ -28,6 +30,18 @@ CollectDataTab::CollectDataTab(QWidget* parent)
   , markers_(new MarkerMirror("/data_labeler", this))
 {
   ui_->setupUi(this);
+  readiness_ = new ReadinessView(ui_->readinessGroup, ui_->readinessSummaryLabel, ui_->autoSaveCheck, backend_, this);
+  connect(readiness_, &ReadinessView::status, this, &CollectDataTab::setStatus);
+  connect(readiness_, &ReadinessView::autoSaveChanged, this, [this](bool on) {
+    if (on)
+      auto_refresh_.start(kAutoRefreshMs);
+    else
+      auto_refresh_.stop();
+  });
+  connect(&auto_refresh_, &QTimer::timeout, this, [this]() {
+    if (backend_->available() && backend_->pendingCalls() == 0)
+      onRefreshClicked();
+  });
   axes_ = { ui_->seedXAxis, ui_->seedYAxis, ui_->seedZAxis };
   const char* names[3] = { "seedX", "seedY", "seedZ" };
   for (int a = 0; a < 3; ++a)
@@ -72,6 +86,7 @@ CollectDataTab::~CollectDataTab() = default;
 void CollectDataTab::initializeRos()
 {
   markers_->initializeRos();
+  readiness_->initializeRos();
   backend_->startPolling([]() { return serviceIsAdvertised("/collect_data/get_dataset"); });
 }
 
@@ -195,7 +210,8 @@ CallResult CollectDataTab::computeRefresh(ServiceClients& clients)
     return r;
   }
   // Parsing a dataset of many collections takes a while: do it here, off the GUI thread.
-  const DatasetSummary summary = summariseDataset(QByteArray::fromStdString(srv.response.dataset_json));
+  DatasetSummary summary = summariseDataset(QByteArray::fromStdString(srv.response.dataset_json));
+  summary.ground_truth = findGroundTruth(summary.dataset_path);
   r.ok = summary.ok;
   r.message = summary.error;
   r.payload = QVariant::fromValue(summary);
@@ -209,11 +225,15 @@ void CollectDataTab::onRefreshDone(const CallResult& r)
     setStatus(QStringLiteral("Could not read the dataset: %1").arg(r.message), true);
     return;
   }
+  const int had = dataset_.collections.size();
+  const bool first = !dataset_.ok;
   dataset_ = r.payload.value<DatasetSummary>();
+  if (!first && readiness_->autoSave() && dataset_.collections.size() > had && !dataset_.collections.isEmpty())
+    setStatus(QStringLiteral("Auto-saved collection %1.").arg(dataset_.collections.last().name));
   selected_ = fillCollectionsTree(ui_->collectionsTree, dataset_, selected_);
   ui_->countLabel->setText(QStringLiteral("Collections: %1").arg(dataset_.collections.size()));
   showSelectedCollection();
-  Q_EMIT datasetChanged(dataset_.collectionNames(), dataset_.dataset_path);
+  Q_EMIT datasetChanged(dataset_.collectionNames(), dataset_.dataset_path, dataset_.ground_truth);
 }
 
 void CollectDataTab::onTreeSelectionChanged()
@@ -276,6 +296,7 @@ void CollectDataTab::onMarkerPose(const QString& name, bool first)
 
 void CollectDataTab::onAvailabilityChanged(bool available)
 {
+  readiness_->setAvailable(available);
   if (available)
   {
     setStatus(QStringLiteral("%1 is running.").arg(kNode));

@@ -211,6 +211,7 @@ ConfigSummary ConfigurationTab::summary() const
   s.path = path_;
   s.package_name = package_;
   s.anchored_sensor = form_->value("anchored_sensor").toString();
+  s.description_path = form_->value("description_path").toString();
   for (const QString& name : form_->sensorNames())
   {
     const QString p = "sensors." + name + ".";
