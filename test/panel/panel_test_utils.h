@@ -4,6 +4,7 @@
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QEventLoop>
+#include <QFile>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QTimer>
@@ -50,6 +51,13 @@ inline bool waitFor(const std::function<bool()>& done, int timeout_ms = 4000)
 inline void pump(int ms)
 {
   waitFor([]() { return false; }, ms);
+}
+
+/** The text of file @p path ("" when it cannot be read). */
+inline QString readFile(const QString& path)
+{
+  QFile f(path);
+  return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();
 }
 
 /**

@@ -33,12 +33,6 @@ using namespace panel_test;
 
 namespace
 {
-QString readAll(const QString& path)
-{
-  QFile f(path);
-  return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();
-}
-
 void write(const QString& path, const QByteArray& text)
 {
   QFile f(path);
@@ -147,7 +141,7 @@ TEST_F(ResultsTest, OutputIsOnBesideTheDatasetAndOnlyAConvergedRunReplacesIt)
   EXPECT_EQ(args[args.indexOf("-ox") + 1], target_);
 
   run("converged");
-  EXPECT_TRUE(readAll(target_).contains("calibrated by the fake calibrate"));
+  EXPECT_TRUE(readFile(target_).contains("calibrated by the fake calibrate"));
   EXPECT_TRUE(summaryText().contains("Calibrated description written to " + target_)) << summaryText();
   EXPECT_TRUE(leftovers().isEmpty()) << leftovers().join(' ');
 
@@ -155,13 +149,13 @@ TEST_F(ResultsTest, OutputIsOnBesideTheDatasetAndOnlyAConvergedRunReplacesIt)
   {
     write(target_, "previous good calibration");
     run(verdict, QString(verdict) == "stopped");
-    EXPECT_EQ(readAll(target_), "previous good calibration") << verdict << ": the previous description was overwritten";
+    EXPECT_EQ(readFile(target_), "previous good calibration") << verdict << ": the previous description was overwritten";
     EXPECT_TRUE(summaryText().contains(target_ + " was left as it was")) << verdict << ": " << summaryText();
     EXPECT_TRUE(runStatus(tab_).contains("left as it was")) << verdict << ": " << runStatus(tab_);
     EXPECT_TRUE(leftovers().isEmpty()) << verdict << ": " << leftovers().join(' ');
   }
   const QString aside = dir_.filePath("demo_robot_calibrated.with_outliers.urdf");
-  EXPECT_TRUE(readAll(aside).contains("calibrated by the fake calibrate")) << "the outlier result is kept beside it";
+  EXPECT_TRUE(readFile(aside).contains("calibrated by the fake calibrate")) << "the outlier result is kept beside it";
   EXPECT_TRUE(summaryText().contains(aside)) << summaryText();
 
   // A path the user chose is kept when the dataset moves; unticking -ox is remembered.
@@ -248,7 +242,7 @@ TEST_F(ResultsTest, ResultsAreKeptForTheNextSession)
   run("converged_with_outliers");
   const QString kept = dir_.filePath(CalibrationTab::kResultsName);
   EXPECT_EQ(tab_.lastResultsFile(), kept);
-  EXPECT_TRUE(readAll(kept).contains("converged_with_outliers"));
+  EXPECT_TRUE(readFile(kept).contains("converged_with_outliers"));
   rviz::Config config;
   tab_.save(config);
   CalibrationTab reopened;

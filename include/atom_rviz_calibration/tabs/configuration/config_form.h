@@ -45,6 +45,18 @@ public:
   /** @brief Bring the field of flat key @p key forward (its sub-tab, sensor/pattern, focus). */
   void goToKey(const QString& key);
 
+  /** @brief Offer @p links (the robot description's links) in the frame fields as they are typed. */
+  void setLinks(const QStringList& links);
+  /**
+   * @brief Add sensor @p name (its fields empty, for the user to fill in) as a pending change.
+   * @return "" when added, else why not (e.g. the name is taken)
+   */
+  QString addSensor(const QString& name);
+  /** @brief Remove sensor @p name as a pending change (the whole `sensors` mapping is sent without it). */
+  void removeSensor(const QString& name);
+  /** @brief The sensor shown in the Sensors sub-tab ("" when none). */
+  QString currentSensor() const;
+
   const QMultiMap<QString, QString>& problems() const { return problems_; }
   const QJsonObject& changes() const { return changes_; }
   QJsonValue value(const QString& key) const { return values_.value(key); }
@@ -76,6 +88,7 @@ private:
   QString currentEntity(const QString& scope) const;
   void populateFields();
   void recordEdit(const Field& f, const QString& text);
+  void fillEntityCombos();
   void refreshMarks();
   static void fillCombo(QComboBox* combo, const QStringList& items);
   static QString fieldText(const QJsonValue& v);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QJsonArray>
 #include <QJsonObject>
 #include <QMultiMap>
@@ -22,6 +23,7 @@ namespace atom_rviz_calibration
 {
 class ConfigForm;
 class ConfigToolClient;
+class LiveCheck;
 
 /**
  * @brief Configuration tab: load, show, edit and save config.yml (General / Calibration Pattern /
@@ -30,8 +32,11 @@ class ConfigToolClient;
  * The config rules live in the Python core; this tab talks to it through `config_tool`
  * (ConfigToolClient): `schema` at start (the lists of modalities, pattern types and
  * dictionaries), then `find`, `load` and `save`. Problems the core reports are marked on their
- * fields and listed; Update File sends only the edited keys and the core writes nothing while
- * any value is invalid.
+ * fields and listed; edits are checked as they are typed (LiveCheck: off the GUI thread, after a
+ * short pause); Update File sends only the edited keys and the core writes nothing while any
+ * value is invalid. Load File asks before it discards edits; frames are offered from the
+ * description's links (`config_tool links`, when the tool has it); sensors can be added and
+ * removed (pending changes like any other).
  */
 class ConfigurationTab : public QWidget
 {
@@ -56,6 +61,9 @@ public:
   const QString& configPath() const { return path_; }
   /** @brief True once `config_tool schema` answered (successfully or not). */
   bool schemaDone() const { return schema_done_; }
+  /** @brief The live check of the edits (tests wait for it). */
+  LiveCheck* liveCheck() { return live_; }
+  ConfigForm* form() { return form_; }
 
 Q_SIGNALS:
   /** @brief A config.yml was loaded: sensors (names, modality, frames), patterns and path. */
@@ -68,6 +76,8 @@ private Q_SLOTS:
   void onBrowseClicked();
   void onUpdateClicked();
   void onProblemActivated();
+  void onAddSensorClicked();
+  void onRemoveSensorClicked();
 
 private:
   void fetchSchema();
@@ -77,6 +87,10 @@ private:
   void onFindDone(const QJsonObject& reply);
   void onSaveDone(const QJsonObject& reply);
   void setProblems(const QJsonArray& problems);
+  void onLiveChecked(const QJsonArray& problems);
+  void fetchLinks();
+  bool discardEdits(const QString& what);
+  void setSensorButtonsEnabled(bool enabled);
   ConfigSummary summary() const;
   void setBusy(bool busy, const QString& status);
   void setStatus(const QString& text, bool error = false);
@@ -84,6 +98,10 @@ private:
   std::unique_ptr<Ui::ConfigurationTab> ui_;
   ConfigToolClient* tool_;
   ConfigToolClient* schema_tool_;
+  ConfigToolClient* live_tool_;
+  ConfigToolClient* links_tool_;
+  LiveCheck* live_;
+  QElapsedTimer load_clock_;
   ConfigForm* form_;
   QString path_;
   QString package_;

@@ -132,6 +132,17 @@ void ConfigForm::setConfig(const QJsonObject& config, const QJsonValue& version)
   sensor_names_ = config.value("sensors").toObject().keys();
   pattern_names_ = config.value("calibration_patterns").toObject().keys();
 
+  fillEntityCombos();
+  loaded_ = true;
+  for (const Field& f : fields_)
+    f.widget->setEnabled(true);
+  pattern_combo_->setEnabled(pattern_combo_->count() > 0);
+  sensor_combo_->setEnabled(sensor_combo_->count() > 0);
+  populateFields();
+}
+
+void ConfigForm::fillEntityCombos()
+{
   populating_ = true;
   const QString sensor_now = sensor_combo_->currentText();
   const QString pattern_now = pattern_combo_->currentText();
@@ -148,13 +159,6 @@ void ConfigForm::setConfig(const QJsonObject& config, const QJsonValue& version)
   anchored->addItem(QString());
   anchored->addItems(sensor_names_);
   populating_ = false;
-
-  loaded_ = true;
-  for (const Field& f : fields_)
-    f.widget->setEnabled(true);
-  pattern_combo_->setEnabled(pattern_combo_->count() > 0);
-  sensor_combo_->setEnabled(sensor_combo_->count() > 0);
-  populateFields();
 }
 
 QString ConfigForm::currentEntity(const QString& scope) const
@@ -247,6 +251,10 @@ void ConfigForm::recordEdit(const Field& f, const QString& text)
   const QString key = fieldKey(f);
   values_.insert(key, value);
   changes_.insert(key, value);
+  // The field's old problem no longer holds for the new value: unmark it now (the check that
+  // follows marks it again if the core still finds it wrong).
+  if (problems_.remove(key) > 0)
+    refreshMarks();
   Q_EMIT edited(changes_.size());
 }
 

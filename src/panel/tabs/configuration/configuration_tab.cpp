@@ -1,14 +1,21 @@
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 
+#include <QComboBox>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QTimer>
+
+#include <ros/console.h>
 
 #include "atom_rviz_calibration/common/tool_client.h"
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
 #include "atom_rviz_calibration/tabs/configuration/config_pages.h"
+#include "atom_rviz_calibration/tabs/configuration/live_check.h"
+#include "ui_config_sensors_page.h"
 #include "ui_configuration_tab.h"
 
 namespace atom_rviz_calibration
@@ -31,15 +38,29 @@ ConfigurationTab::ConfigurationTab(QWidget* parent)
   , ui_(std::make_unique<Ui::ConfigurationTab>())
   , tool_(new ConfigToolClient(this))
   , schema_tool_(new ConfigToolClient(this))
+  , live_tool_(new ConfigToolClient(this))
+  , links_tool_(new ConfigToolClient(this))
+  , live_(new LiveCheck(live_tool_, this))
 {
   ui_->setupUi(this);
   form_ = new ConfigForm(ui_->generalPage, ui_->patternPage, ui_->sensorsPage, ui_->subTabs, this);
   ui_->problemsList->hide();
   ui_->updateButton->setEnabled(false);
+  setSensorButtonsEnabled(false);
 
   connect(form_, &ConfigForm::edited, this, [this](int pending) {
-    setStatus(QStringLiteral("%1 unsaved change(s) — Update File writes them.").arg(pending));
+    setStatus(QStringLiteral("%1 unsaved change(s) — checking…").arg(pending));
+    live_->schedule(form_->changes());
   });
+  connect(live_, &LiveCheck::checked, this, &ConfigurationTab::onLiveChecked);
+  connect(live_, &LiveCheck::unavailable, this, [this](const QString& why) {
+    setStatus(QStringLiteral("%1 unsaved change(s) — %2.").arg(form_->changes().size()).arg(why), true);
+  });
+  const auto* sensors = ui_->sensorsPage->ui();
+  connect(sensors->addSensorButton, &QPushButton::clicked, this, &ConfigurationTab::onAddSensorClicked);
+  connect(sensors->removeSensorButton, &QPushButton::clicked, this, &ConfigurationTab::onRemoveSensorClicked);
+  connect(sensors->sensorCombo, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
+          [this]() { setSensorButtonsEnabled(!path_.isEmpty()); });
   connect(ui_->loadButton, &QPushButton::clicked, this, &ConfigurationTab::onLoadClicked);
   connect(ui_->browseButton, &QPushButton::clicked, this, &ConfigurationTab::onBrowseClicked);
   connect(ui_->updateButton, &QPushButton::clicked, this, &ConfigurationTab::onUpdateClicked);
@@ -130,6 +151,8 @@ void ConfigurationTab::loadPath(const QString& path)
 
 void ConfigurationTab::onLoadClicked()
 {
+  if (!discardEdits("load the file again"))
+    return;
   const QString package = ui_->packageEdit->text().trimmed();
   if (package.isEmpty())
   {
@@ -161,6 +184,8 @@ void ConfigurationTab::onFindDone(const QJsonObject& reply)
 
 void ConfigurationTab::onBrowseClicked()
 {
+  if (!discardEdits("open another file"))
+    return;
   const QString start = path_.isEmpty() ? QString() : QFileInfo(path_).absolutePath();
   const QString file =
       QFileDialog::getOpenFileName(this, "Open calibration config", start, "Calibration config (*.yml *.yaml);;All files (*)");
@@ -173,6 +198,7 @@ void ConfigurationTab::loadFile(const QString& path)
   if (tool_->busy())
     return;
   setBusy(true, QStringLiteral("Loading %1…").arg(path));
+  load_clock_.start();
   tool_->start({ "load", path }, {}, [this](const QJsonObject& r) { onLoadDone(r); });
 }
 
@@ -188,7 +214,13 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
   const QString path = reply.value("path").toString();
   const bool path_changed = path != path_;
   path_ = path;
+  if (load_clock_.isValid())
+    ROS_INFO("ATOM Calibration panel: loaded %s in %.2f s", path_.toStdString().c_str(), load_clock_.elapsed() / 1000.0);
   form_->setConfig(reply.value("config").toObject(), reply.value("version"));
+  live_tool_->copyCommandFrom(*tool_);
+  live_->setPath(path_);
+  fetchLinks();
+  setSensorButtonsEnabled(true);
   ui_->updateButton->setEnabled(true);
   ui_->fileLabel->setText(QStringLiteral("File: %1").arg(path_));
   setProblems(reply.value("problems").toArray());
@@ -235,6 +267,7 @@ void ConfigurationTab::onUpdateClicked()
     setStatus("Nothing to write: no field was edited since the file was loaded.");
     return;
   }
+  live_->cancel();
   const QByteArray body = QJsonDocument(QJsonObject{ { "changes", changes } }).toJson(QJsonDocument::Compact);
   setBusy(true, QStringLiteral("Writing %1 change(s) to %2…").arg(changes.size()).arg(path_));
   tool_->start({ "save", path_ }, body, [this](const QJsonObject& r) { onSaveDone(r); });
@@ -248,6 +281,11 @@ void ConfigurationTab::onSaveDone(const QJsonObject& reply)
     const QString path = path_;
     setProblems({});
     after_load_note_ = QStringLiteral("Saved %1. ").arg(path);
+    // The nodes read config.yml when they start: say so where it is seen, once it matters.
+    ui_->restartHintLabel->setText(
+        "Running nodes keep the config they started with: restart set_initial_estimate and collect_data "
+        "(their launch files) to use the saved file.");
+    ui_->restartHintLabel->setStyleSheet("color: #e68a00;");
     if (reply.contains("config"))
       onLoadDone(reply);  // the core answers with the file as it now is
     else
