@@ -1,6 +1,8 @@
 #include "atom_rviz_calibration/calibration_panel.h"
 
 #include <QElapsedTimer>
+#include <QFrame>
+#include <QScrollArea>
 
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
@@ -25,10 +27,22 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   qRegisterMetaType<ConfigSummary>();
   qRegisterMetaType<DatasetSummary>();
   ui_->setupUi(this);
-  ui_->configurationPageLayout->addWidget(configuration_);
-  ui_->initialEstimatePageLayout->addWidget(initial_estimate_);
-  ui_->collectDataPageLayout->addWidget(collect_data_);
-  ui_->calibrationPageLayout->addWidget(calibration_);
+  // Each tab scrolls inside the panel rather than making the window as tall as its content: the
+  // panel docks in a 1280x800 window, beside other panels (or a second panel).
+  const std::pair<QLayout*, QWidget*> pages[] = { { ui_->configurationPageLayout, configuration_ },
+                                                  { ui_->initialEstimatePageLayout, initial_estimate_ },
+                                                  { ui_->collectDataPageLayout, collect_data_ },
+                                                  { ui_->calibrationPageLayout, calibration_ } };
+  for (const auto& page : pages)
+  {
+    auto* scroll = new QScrollArea;
+    scroll->setObjectName(page.second->objectName() + "Scroll");
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+    scroll->setWidget(page.second);
+    page.first->addWidget(scroll);
+  }
 
   connect(configuration_, &ConfigurationTab::configLoaded, initial_estimate_, &InitialEstimateTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, collect_data_, &CollectDataTab::setConfig);

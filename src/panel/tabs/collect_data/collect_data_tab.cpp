@@ -92,7 +92,8 @@ void CollectDataTab::initializeRos()
 
 void CollectDataTab::save(rviz::Config config) const
 {
-  config.mapSetValue("Seed Sensor", ui_->seedSensorCombo->currentText());
+  const QString seed = seedSensor();
+  config.mapSetValue("Seed Sensor", seed.isEmpty() ? pending_seed_sensor_ : seed);
 }
 
 void CollectDataTab::load(const rviz::Config& config)
@@ -102,8 +103,8 @@ void CollectDataTab::load(const rviz::Config& config)
 
 void CollectDataTab::setConfig(const ConfigSummary& summary)
 {
-  const QString keep =
-      ui_->seedSensorCombo->currentText().isEmpty() ? pending_seed_sensor_ : ui_->seedSensorCombo->currentText();
+  // The sensor's name (the item's data; its text also shows the modality).
+  const QString keep = seedSensor().isEmpty() ? pending_seed_sensor_ : seedSensor();
   {
     const QSignalBlocker block(ui_->seedSensorCombo);
     ui_->seedSensorCombo->clear();
