@@ -5,6 +5,7 @@
 // nothing of this: the tour finds it among RViz's widgets.
 #include <QApplication>
 #include <QDir>
+#include <QDockWidget>
 #include <QElapsedTimer>
 #include <QLabel>
 #include <QScreen>
@@ -41,7 +42,15 @@ void takeScreenshot(QWidget* panel, QTabWidget* tabs, const QString& dir, int ta
   ROS_INFO("ATOM Calibration panel: screenshot %s (%s), %s (%s)", panel_file.toStdString().c_str(),
            panel_ok ? "ok" : "FAILED", screen_file.toStdString().c_str(), screen_ok ? "ok" : "FAILED");
   if (tab == tabs->count() - 1)
+  {
+    // The layout as it came out: the window and every dock (a collapsed dock is a title bar).
+    QWidget* window = panel->window();
+    ROS_INFO("ATOM Calibration panel: window %dx%d", window->width(), window->height());
+    for (QDockWidget* dock : window->findChildren<QDockWidget*>())
+      ROS_INFO("ATOM Calibration panel: dock '%s' %dx%d%s", dock->windowTitle().toStdString().c_str(), dock->width(),
+               dock->height(), dock->isVisible() ? "" : " hidden");
     ROS_INFO("ATOM Calibration panel: screenshot tour done");
+  }
 }
 
 void startTour(const QString& dir)

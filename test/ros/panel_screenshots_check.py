@@ -4,10 +4,14 @@ test program panel_screenshot_tour (RViz plus a tour that shows each of the pane
 saves a screenshot of each), and check what RViz logged.
 
 Parameters (private): rviz_config (template, @CONFIG_FILE@ replaced by demo_config), demo_config,
-results_dir (default $ROS_HOME/test_results/atom_rviz_calibration/panel_screenshots), timeout (s).
+results_dir (default $ROS_HOME/test_results/atom_rviz_calibration/<results_name>, results_name
+default panel_screenshots), timeout (s),
+screen ("WxH" of the Xvfb screen, default 1280x800), docks ({dock title: minimum height, px}: the
+layout must show them that tall, e.g. the camera images of demo.rviz).
 """
 import glob
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -34,7 +38,7 @@ class PanelScreenshots(unittest.TestCase):
         rospy.init_node("panel_screenshots_check")
         ros_home = os.environ.get("ROS_HOME", os.path.expanduser("~/.ros"))
         cls.results = rospy.get_param("~results_dir", "") or os.path.join(
-            ros_home, "test_results", "atom_rviz_calibration", "panel_screenshots")
+            ros_home, "test_results", "atom_rviz_calibration", rospy.get_param("~results_name", "panel_screenshots"))
         os.makedirs(cls.results, exist_ok=True)
         for old in glob.glob(os.path.join(cls.results, "*.png")):
             os.remove(old)
@@ -42,7 +46,8 @@ class PanelScreenshots(unittest.TestCase):
         cls.xvfb = None
         if not env.get("DISPLAY"):
             n = free_display()
-            cls.xvfb = subprocess.Popen(["Xvfb", ":%d" % n, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
+            cls.xvfb = subprocess.Popen(["Xvfb", ":%d" % n, "-screen", "0", rospy.get_param("~screen", "1280x800") + "x24",
+                                         "-nolisten", "tcp"],
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             deadline = time.time() + 10
             while not os.path.exists("/tmp/.X11-unix/X%d" % n) and time.time() < deadline:
@@ -108,6 +113,22 @@ class PanelScreenshots(unittest.TestCase):
             height, width = panel.shape[:2]
             self.assertTrue(380 <= width <= 640, "panel %d px wide: not RViz's usual panel width" % width)
             self.assertGreater(height, 500)
+
+
+    def test_the_layout_fits_the_screen_and_shows_its_docks(self):
+        log = self.text()
+        window = re.search(r"window (\d+)x(\d+)", log)
+        self.assertIsNotNone(window, "the tour did not log the window size:\n" + log[-2000:])
+        width, height = int(window.group(1)), int(window.group(2))
+        self.assertLessEqual(width, 1280, "the layout is %dx%d: wider than a 1280x800 screen" % (width, height))
+        self.assertLessEqual(height, 800, "the layout is %dx%d: taller than a 1280x800 screen" % (width, height))
+        docks = {m.group(1): (int(m.group(2)), int(m.group(3)), bool(m.group(4)))
+                 for m in re.finditer(r"dock '([^']+)' (\d+)x(\d+)( hidden)?", log)}
+        for title, min_height in (rospy.get_param("~docks", {}) or {}).items():
+            self.assertIn(title, docks, "no dock %r in the layout (docks: %s)" % (title, sorted(docks)))
+            w, h, hidden = docks[title]
+            self.assertFalse(hidden, "dock %r is hidden" % title)
+            self.assertGreaterEqual(h, int(min_height), "dock %r is %dx%d: collapsed or squeezed" % (title, w, h))
 
 
 if __name__ == "__main__":
