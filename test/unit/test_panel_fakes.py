@@ -99,3 +99,48 @@ def test_fake_config_tool_loads_a_config_with_keys_the_real_one_has():
     real_pattern = next(iter(real["config"]["calibration_patterns"].values()))
     fake_pattern = next(iter(fake["config"]["calibration_patterns"].values()))
     assert set(fake_pattern) <= set(real_pattern)
+
+
+def _calibrate_results(tmp_path, path, *argv, **env):
+    rf = tmp_path / ("%s.json" % os.path.basename(path))
+    proc = run(path, *argv, "-rf", str(rf), **env)
+    assert rf.exists(), proc.stdout + proc.stderr
+    with open(rf) as f:
+        return proc.returncode, json.load(f)
+
+
+def _same_types(fake, real, where):
+    """Every key of ``fake`` is in ``real`` with the same JSON type (null matches anything)."""
+    for key, value in fake.items():
+        assert key in real, f"{where}: the fake writes {key!r}, calibrate does not"
+        if value is not None and real[key] is not None:
+            assert isinstance(value, type(real[key])) or {type(value), type(real[key])} <= {int, float}, \
+                f"{where}.{key}: the fake writes {type(value).__name__}, calibrate {type(real[key]).__name__}"
+
+
+def test_fake_calibrate_results_have_the_keys_and_types_of_the_real_ones(tmp_path):
+    data = tmp_path / "dataset"
+    made = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_demo_dataset"), "-n", "8",
+                           "--labels", "perfect", "--no-side-files", "-o", str(data)],
+                          capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p)))
+    assert made.returncode == 0, made.stderr
+    code, real = _calibrate_results(tmp_path, REAL["calibrate"], "-json", str(data / "dataset.json"), "-uic",
+                                    "-gt", str(data / "ground_truth.json"))
+    assert code == real["exit_code"] == 0 and real["verdict"] == "converged", real["message"]
+    real_sensor = next(iter(real["sensors"].values()))
+    for verdict, exit_code in (("converged", 0), ("converged_with_outliers", 3), ("stopped", 130)):
+        code, fake = _calibrate_results(tmp_path, FAKE["calibrate"], "-json", "x.json", "-gt", "gt.json",
+                                        FAKE_CALIBRATE_VERDICT=verdict)
+        assert code == fake["exit_code"] == exit_code and fake["verdict"] == verdict
+        _same_types(fake, real, verdict)
+        for name, sensor in fake["sensors"].items():
+            _same_types(sensor, real_sensor, f"{verdict}: sensors.{name}")
+        _same_types(fake["rejection"], real["rejection"], f"{verdict}: rejection")
+        _same_types(fake["outputs"], real["outputs"], f"{verdict}: outputs")
+
+    code, real_failed = _calibrate_results(tmp_path, REAL["calibrate"], "-json", str(tmp_path / "missing.json"))
+    code_fake, fake_failed = _calibrate_results(tmp_path, FAKE["calibrate"], "-json", "x.json",
+                                                FAKE_CALIBRATE_VERDICT="failed")
+    assert real_failed["verdict"] == fake_failed["verdict"] == "failed" and code_fake == 1
+    _same_types(fake_failed, real_failed, "failed")
