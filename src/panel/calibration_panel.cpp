@@ -3,6 +3,7 @@
 #include <QElapsedTimer>
 #include <QFrame>
 #include <QScrollArea>
+#include <QTimer>
 
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
@@ -16,6 +17,11 @@
 
 namespace atom_rviz_calibration
 {
+namespace
+{
+constexpr int kFlagsAtLatestMs = 4000;
+}  // namespace
+
 CalibrationPanel::CalibrationPanel(QWidget* parent)
   : rviz::Panel(parent)
   , ui_(std::make_unique<Ui::CalibrationPanel>())
@@ -47,6 +53,11 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   connect(configuration_, &ConfigurationTab::configLoaded, initial_estimate_, &InitialEstimateTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, collect_data_, &CollectDataTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::setConfig);
+  // calibrate's flags are read once the config has loaded (or the Calibration tab is shown, or
+  // after a few seconds): one Python process less competing with RViz's start-up.
+  calibration_->deferFlags();
+  connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::startFlags);
+  QTimer::singleShot(kFlagsAtLatestMs, calibration_, &CalibrationTab::startFlags);
   connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
 
   // Start-up milestones in the log (where the time to a usable panel goes).

@@ -53,6 +53,7 @@
 #include "atom_rviz_calibration/tabs/calibration/calibration_tab.h"
 #include "atom_rviz_calibration/tabs/calibration/progress_charts.h"
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/collect_data/readiness_view.h"
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 #include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
 
@@ -331,6 +332,10 @@ TEST(E2EPanelDemo, Phase3_CollectDataSavesAtEveryStopAndDeletesOne)
   ASSERT_TRUE(waitFor([&]() { return tab->backend()->available(); }, 60000)) << text(tab, "statusLabel");
   auto* save = child<QPushButton>(tab, "saveButton");
   auto* tree = child<QTreeWidget>(tab, "collectionsTree");
+  // collect_data's readiness: a light per sensor of the config.
+  ASSERT_TRUE(waitFor([&]() { return tab->readiness()->received(); }, 20000)) << text(tab, "readinessSummaryLabel");
+  for (const char* sensor : { "hand_camera", "world_camera", "lidar3d", "lidar2d" })
+    EXPECT_NE(tab->findChild<QLabel*>(QStringLiteral("light_%1").arg(sensor)), nullptr) << "no light for " << sensor;
   StillnessWatch watch;
   const int wanted = g.collections + 1;  // one more: phase 3 deletes one
   std::vector<qint64> stalls, round_trips;
@@ -379,7 +384,8 @@ TEST(E2EPanelDemo, Phase3_CollectDataSavesAtEveryStopAndDeletesOne)
     QTreeWidgetItem* c = tree->topLevelItem(i);
     EXPECT_EQ(c->childCount(), 4) << c->text(0).toStdString();
     for (int k = 0; k < c->childCount(); ++k)
-      if (c->child(k)->text(0).endsWith("camera") && c->child(k)->text(1).contains("yes"))
+      if (c->child(k)->text(0).endsWith("camera") &&
+          (c->child(k)->text(1).contains("yes") || c->child(k)->text(1).contains("partial")))
         ++camera_detections;
   }
   EXPECT_GE(camera_detections, treeCount(tab));
@@ -444,6 +450,9 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   const std::string calibrated = g.results_dir + "/e2e_calibrated.urdf";
   std::remove(calibrated.c_str());
   auto* ox = child<QLineEdit>(tab, "arg_output_xacro");
+  // -ox is on by default, beside the dataset, named after the description.
+  EXPECT_EQ(QFileInfo(ox->text()).absolutePath(), QFileInfo(dataset).absolutePath()) << ox->text().toStdString();
+  EXPECT_TRUE(ox->text().endsWith("demo_robot_calibrated.urdf")) << ox->text().toStdString();
   ox->clear();
   QTest::keyClicks(ox, QString::fromStdString(calibrated));
   EXPECT_TRUE(tab->arguments().contains("-ox")) << tab->arguments().join(' ').toStdString();
@@ -468,10 +477,16 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   EXPECT_NE(text(tab, "runStatusLabel").find("finished"), std::string::npos)
       << text(tab, "runStatusLabel") << "\n--- output ---\n"
       << output.substr(output.size() > 4000 ? output.size() - 4000 : 0);
-  const std::string summary = text(tab, "resultsSummaryLabel");
-  EXPECT_NE(summary.find("converged"), std::string::npos) << summary;
+  const std::string verdict = text(tab, "resultsVerdictLabel");
+  EXPECT_NE(verdict.find("<b>converged</b>"), std::string::npos) << verdict << "\n" << text(tab, "resultsSummaryLabel");
+  EXPECT_NE(text(tab, "resultsSummaryLabel").find("Calibrated description written to"), std::string::npos)
+      << text(tab, "resultsSummaryLabel");
   auto* results = child<QTableWidget>(tab, "resultsTable");
   EXPECT_EQ(results->rowCount(), 4);
+  // The ground truth beside the dataset was found (-gt): the Error column is filled.
+  EXPECT_TRUE(tab->arguments().contains("-gt")) << tab->arguments().join(' ').toStdString();
+  for (int r = 0; r < results->rowCount(); ++r)
+    EXPECT_NE(results->item(r, 4)->text(), "–") << results->item(r, 0)->text().toStdString();
   // The live plots got the progress of this run.
   EXPECT_GT(tab->charts()->pointCount(), 0) << "no progress point in the total-error chart";
   // … from the start: one point per iteration (0 … n), none lost to a late subscription.

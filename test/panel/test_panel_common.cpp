@@ -3,14 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QSlider>
+
+#include <atomic>
+#include <limits>
 
 #include <ros/ros.h>
 #include <visualization_msgs/InteractiveMarkerFeedback.h>
 #include <visualization_msgs/InteractiveMarkerInit.h>
 #include <visualization_msgs/InteractiveMarkerUpdate.h>
 
+#include "atom_rviz_calibration/common/backend_link.h"
 #include "atom_rviz_calibration/common/marker_mirror.h"
 #include "atom_rviz_calibration/common/slider_spin_box.h"
 #include "panel_fakes.h"
@@ -176,4 +181,21 @@ TEST(MarkerMirror, ReadsUpdateAndUpdateFullTopics)
 
   update.publish(poseUpdate("/mirror_topic_test", "hand_camera", "ee_link", 0.07, -0.01, 0.08, 0.0));
   ASSERT_TRUE(waitFor([&]() { return std::abs(mirror.pose("hand_camera").position[0] - 0.07) < 1e-12; }));
+}
+
+TEST(BackendLink, ANodeThatComesUpAtStartIsSeenWithinHalfASecond)
+{
+  BackendLink link("collect_data", "roslaunch atom_rviz_calibration collect_data.launch");
+  QElapsedTimer clock;
+  clock.start();
+  std::atomic<qint64> up_at{ 900 };  // the node comes up 0.9 s after the panel
+  link.startPolling([&]() { return clock.elapsed() >= up_at; }, 2000);
+  QSignalSpy spy(&link, &BackendLink::availabilityChanged);
+  ASSERT_TRUE(waitFor([&]() { return link.available(); }, 4000));
+  EXPECT_LT(clock.elapsed() - up_at, 700) << "seen " << clock.elapsed() - up_at << " ms after it came up";
+  // Once up, the usual period: a node going away is noticed within it.
+  up_at = std::numeric_limits<qint64>::max();
+  const qint64 gone = clock.elapsed();
+  ASSERT_TRUE(waitFor([&]() { return !link.available(); }, 4000));
+  EXPECT_GT(clock.elapsed() - gone, 200) << "polled at the start-up rate after the node came up";
 }

@@ -16,6 +16,7 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -193,6 +194,27 @@ TEST_F(LiveConfigTest, SensorsCanBeAddedAndRemoved)
   EXPECT_EQ(sensors.keys(), (QStringList{ "hand_camera", "left_camera", "lidar3d", "world_camera" }));
   EXPECT_EQ(sensors.value("left_camera").toObject().value("topic_name").toString(), "/left/image_raw");
   EXPECT_EQ(sensors.value("lidar3d").toObject().value("topic_name").toString(), "/lidar3d/points");
+}
+
+TEST_F(LiveConfigTest, LoadFileFindsAPackageOnceThenOnlyLoads)
+{
+  const QString log = dir_.filePath("calls.log");
+  qputenv("FAKE_CONFIG_TOOL_LOG", log.toUtf8());
+  qputenv("FAKE_CONFIG_PATH", config_path_.toUtf8());
+  ConfigurationTab tab;
+  tab.configTool()->setCommand(QString::fromStdString(g_fake_config_tool), {});
+  QSignalSpy loaded(&tab, &ConfigurationTab::configLoaded);
+  child<QLineEdit>(&tab, "packageEdit")->setText("fake_calibration");
+  for (int click = 1; click <= 2; ++click)
+  {
+    QTest::mouseClick(child<QPushButton>(&tab, "loadButton"), Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&]() { return loaded.count() == click && !tab.configTool()->busy(); }, 8000)) << statusOf(&tab);
+  }
+  qunsetenv("FAKE_CONFIG_TOOL_LOG");
+  const QStringList calls = readFile(log).split('\n', kSkipEmptyParts);
+  EXPECT_EQ(calls.filter(QRegularExpression("^find ")).size(), 1) << calls.join(" | ");
+  EXPECT_EQ(calls.filter(QRegularExpression("^load ")).size(), 2) << calls.join(" | ");
+  EXPECT_EQ(tab.configPath(), config_path_);
 }
 
 TEST(LiveConfigRealCore, TheRealConfigToolChecksAnEditWithoutWritingTheFile)

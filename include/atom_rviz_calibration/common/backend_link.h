@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QObject>
 #include <QString>
 #include <QTimer>
@@ -103,7 +104,14 @@ public:
   /** @brief Run @p job on the worker; @p done runs on the GUI thread after at most @p deadline_ms. */
   void call(Job job, Done done, int deadline_ms = 2000);
 
-  /** @brief Start polling @p probe on a worker every @p interval_ms (first probe at once). */
+  /** Poll period while the node has not come up in the first kStartupWindowMs (ms). */
+  static constexpr int kStartupPollMs = 400;
+  static constexpr qint64 kStartupWindowMs = 30000;
+
+  /**
+   * @brief Start polling @p probe on a worker every @p interval_ms (first probe at once; every
+   * kStartupPollMs until the node is first seen, for at most kStartupWindowMs).
+   */
   void startPolling(Probe probe, int interval_ms = 2000);
 
   /** @brief Probe again now (e.g. after the config changed what to probe). */
@@ -130,6 +138,8 @@ private:
   QThreadPool* poll_pool_;
   std::shared_ptr<ServiceClients> clients_;
   QTimer poll_timer_;
+  QElapsedTimer since_start_;
+  int interval_ms_ = 2000;
   Probe probe_;
   bool probing_ = false;
   bool available_ = false;

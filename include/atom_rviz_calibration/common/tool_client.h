@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QJsonObject>
 #include <QObject>
 #include <QProcess>
@@ -67,6 +68,8 @@ private:
   QStringList prefix_args_;
   QProcess* process_ = nullptr;
   Done done_;
+  QElapsedTimer clock_;  // since start() (debug log: how long each request takes)
+  QString request_;
 };
 
 /**

@@ -2,6 +2,8 @@
 
 #include <QFutureWatcher>
 #include <QThreadPool>
+
+#include <algorithm>
 #include <QtConcurrent/QtConcurrent>
 
 #include <ros/master.h>
@@ -72,7 +74,11 @@ void BackendLink::call(Job job, Done done, int deadline_ms)
 void BackendLink::startPolling(Probe probe, int interval_ms)
 {
   probe_ = std::move(probe);
-  poll_timer_.start(interval_ms);
+  interval_ms_ = interval_ms;
+  since_start_.start();
+  // While the node is not up yet at start-up (it is usually being launched with RViz), look more
+  // often, so the tab is usable as soon as the node is.
+  poll_timer_.start(std::min(interval_ms, kStartupPollMs));
   pollNow();
 }
 
@@ -86,6 +92,8 @@ void BackendLink::pollNow()
     probing_ = false;
     const bool now = watcher->result();
     watcher->deleteLater();
+    if ((now || since_start_.elapsed() > kStartupWindowMs) && poll_timer_.interval() != interval_ms_)
+      poll_timer_.setInterval(interval_ms_);
     if (!known_ || now != available_)
     {
       known_ = true;

@@ -6,6 +6,8 @@
 #include <QProcessEnvironment>
 #include <QTimer>
 
+#include <ros/console.h>
+
 #include "atom_rviz_calibration/common/qt_compat.h"
 
 namespace atom_rviz_calibration
@@ -82,6 +84,8 @@ bool JsonToolClient::start(const QStringList& args, const QByteArray& stdin_data
   done_ = std::move(done);
   process_ = new QProcess(this);
   QProcess* p = process_;
+  clock_.start();
+  request_ = args.join(QLatin1Char(' '));
 
   connect(p, &QProcess::errorOccurred, this, [this, p](QProcess::ProcessError e) {
     if (p != process_)
@@ -126,6 +130,8 @@ bool JsonToolClient::start(const QStringList& args, const QByteArray& stdin_data
 
 void JsonToolClient::finish(const QJsonObject& reply)
 {
+  ROS_DEBUG_NAMED("tools", "ATOM Calibration panel: %s %s answered in %.2f s", commandDescription().toStdString().c_str(),
+                  request_.toStdString().c_str(), clock_.elapsed() / 1000.0);
   QProcess* p = process_;
   process_ = nullptr;
   if (p)

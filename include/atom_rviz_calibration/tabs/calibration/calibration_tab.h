@@ -56,6 +56,11 @@ public:
 
   /** @brief Read the flags again from `<program> --describe-flags` (what the tab does at start). */
   void refreshFlags();
+  /**
+   * @brief Do not read the flags at start but when startFlags() is called or the tab is shown
+   * (call before the first event-loop turn; the panel does, so RViz's start-up is not slowed).
+   */
+  void deferFlags() { defer_flags_ = true; }
   /** @brief The flags client (tests point it at a fake before the first event-loop turn). */
   FlagsClient* flagsClient() { return flags_client_; }
   /** @brief True once the flags arrived and the table is built. */
@@ -78,6 +83,8 @@ public:
   ProgressCharts* charts();
 
 public Q_SLOTS:
+  /** @brief Read the flags unless they were read already. */
+  void startFlags();
   void setConfig(const atom_rviz_calibration::ConfigSummary& summary);
   /** @brief The Collect Data tab's dataset: collection names, dataset.json path, a ground truth beside it. */
   void setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth = {});
@@ -89,6 +96,9 @@ private Q_SLOTS:
   void onCalibrateClicked();
   void onCopyClicked();
   void onHelpClicked();
+
+protected:
+  void showEvent(QShowEvent* event) override;
 
 private:
   void onFlags(const FlagsReply& reply);
@@ -111,6 +121,8 @@ private:
   OutputGuard output_;
   QString flags_error_;
   bool flags_done_ = false;
+  bool flags_started_ = false;
+  bool defer_flags_ = false;
   QElapsedTimer flags_clock_;
 };
 

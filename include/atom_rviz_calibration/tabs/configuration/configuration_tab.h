@@ -3,6 +3,7 @@
 #include <QElapsedTimer>
 #include <QJsonArray>
 #include <QJsonObject>
+#include <QMap>
 #include <QMultiMap>
 #include <QWidget>
 
@@ -82,7 +83,8 @@ private Q_SLOTS:
 private:
   void fetchSchema();
   void onSchemaDone(const QJsonObject& reply);
-  void loadFile(const QString& path);
+  /** @brief `config_tool load PATH` (@p found: after `find`, whose time counts too). */
+  void loadFile(const QString& path, bool found = false);
   void onLoadDone(const QJsonObject& reply);
   void onFindDone(const QJsonObject& reply);
   void onSaveDone(const QJsonObject& reply);
@@ -107,6 +109,10 @@ private:
   QString package_;
   QString after_load_note_;  // e.g. "Saved …" shown when the reload after a save finishes
   bool schema_done_ = false;
+  bool schema_started_ = false;
+  bool startup_load_ = false;  // the .rviz config names a file or package to load at start
+  bool links_wanted_ = false;  // a file loaded before the schema answered
+  QMap<QString, QString> found_;  // package -> its config.yml, as `find` answered
 };
 
 }  // namespace atom_rviz_calibration

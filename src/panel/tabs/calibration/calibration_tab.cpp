@@ -53,8 +53,12 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   table_->showPlaceholder("Reading calibrate's flags…");
   run_->setStatus("Reading calibrate's flags…");
   updateCommandLine();
-  // Next turn of the event loop: whoever made this tab may still point flagsClient() elsewhere.
-  QTimer::singleShot(0, this, &CalibrationTab::refreshFlags);
+  // Next turn of the event loop: whoever made this tab may still point flagsClient() elsewhere
+  // (or defer it, see deferFlags()).
+  QTimer::singleShot(0, this, [this]() {
+    if (!defer_flags_)
+      startFlags();
+  });
 }
 
 CalibrationTab::~CalibrationTab() = default;
@@ -73,10 +77,23 @@ void CalibrationTab::setCalibrateCommand(const QString& program, const QStringLi
 
 // ---------------------------------------------------------------- the flags
 
+void CalibrationTab::startFlags()
+{
+  if (!flags_started_)
+    refreshFlags();
+}
+
+void CalibrationTab::showEvent(QShowEvent* event)
+{
+  QWidget::showEvent(event);
+  startFlags();  // deferred, but the user is here now
+}
+
 void CalibrationTab::refreshFlags()
 {
   if (flags_client_->tool()->busy())
     return;
+  flags_started_ = true;
   flags_done_ = false;
   flags_clock_.start();
   flags_client_->fetch([this](const FlagsReply& reply) { onFlags(reply); });

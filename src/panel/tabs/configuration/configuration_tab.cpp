@@ -75,7 +75,12 @@ ConfigurationTab::ConfigurationTab(QWidget* parent)
   connect(ui_->problemsList, &QListWidget::itemClicked, this, &ConfigurationTab::onProblemActivated);
   connect(ui_->subTabs, &QTabWidget::currentChanged, this, &ConfigurationTab::settingsChanged);
   // Next turn of the event loop: whoever made this tab may still point configTool() elsewhere.
-  QTimer::singleShot(0, this, &ConfigurationTab::fetchSchema);
+  // (A config loaded at start-up goes first: the schema follows it, so the two processes do not
+  // compete for the CPU while RViz and the back end start.)
+  QTimer::singleShot(0, this, [this]() {
+    if (!startup_load_)
+      fetchSchema();
+  });
 }
 
 ConfigurationTab::~ConfigurationTab() = default;
@@ -108,7 +113,8 @@ void ConfigurationTab::load(const rviz::Config& config)
   }
   if (config.mapGetInt("Sub Tab", &sub_tab))
     ui_->subTabs->setCurrentIndex(sub_tab);
-  if (config.mapGetString("Config File", &path) && !path.isEmpty())
+  startup_load_ = (config.mapGetString("Config File", &path) && !path.isEmpty()) || !package_.isEmpty();
+  if (!path.isEmpty())
     QTimer::singleShot(0, this, [this, path]() { loadFile(path); });
   else if (!package_.isEmpty())
     QTimer::singleShot(0, this, &ConfigurationTab::onLoadClicked);
@@ -118,6 +124,9 @@ void ConfigurationTab::load(const rviz::Config& config)
 
 void ConfigurationTab::fetchSchema()
 {
+  if (schema_started_)
+    return;
+  schema_started_ = true;
   schema_tool_->copyCommandFrom(*tool_);
   schema_tool_->start({ "schema" }, {}, [this](const QJsonObject& r) { onSchemaDone(r); });
 }
@@ -125,6 +134,8 @@ void ConfigurationTab::fetchSchema()
 void ConfigurationTab::onSchemaDone(const QJsonObject& reply)
 {
   schema_done_ = true;
+  if (links_wanted_)
+    fetchLinks();
   const QStringList modalities = strings(reply.value("modalities"));
   const QStringList pattern_types = strings(reply.value("pattern_types"));
   const QStringList dictionaries = strings(reply.value("dictionaries"));
@@ -167,6 +178,12 @@ void ConfigurationTab::onLoadClicked()
     package_ = package;
     Q_EMIT settingsChanged();
   }
+  load_clock_.start();  // Load File: find + load
+  if (found_.contains(package))
+  {
+    loadFile(found_.value(package), true);  // found before: only the load (one process, not two)
+    return;
+  }
   setBusy(true, QStringLiteral("Looking for package '%1'…").arg(package));
   tool_->start({ "find", package }, {}, [this](const QJsonObject& r) { onFindDone(r); });
 }
@@ -176,10 +193,13 @@ void ConfigurationTab::onFindDone(const QJsonObject& reply)
   setBusy(false, {});
   if (!reply.value("ok").toBool())
   {
+    load_clock_.invalidate();
     setStatus(reply.value("error").toString("config_tool gave no reason"), true);
+    fetchSchema();
     return;
   }
-  loadFile(reply.value("path").toString());
+  found_.insert(package_, reply.value("path").toString());
+  loadFile(reply.value("path").toString(), true);
 }
 
 void ConfigurationTab::onBrowseClicked()
@@ -193,20 +213,24 @@ void ConfigurationTab::onBrowseClicked()
     loadFile(file);
 }
 
-void ConfigurationTab::loadFile(const QString& path)
+void ConfigurationTab::loadFile(const QString& path, bool found)
 {
   if (tool_->busy())
     return;
   setBusy(true, QStringLiteral("Loading %1…").arg(path));
-  load_clock_.start();
+  if (!found || !load_clock_.isValid())
+    load_clock_.start();
   tool_->start({ "load", path }, {}, [this](const QJsonObject& r) { onLoadDone(r); });
 }
 
 void ConfigurationTab::onLoadDone(const QJsonObject& reply)
 {
   setBusy(false, {});
+  fetchSchema();  // after the first load (no-op once asked)
   if (!reply.value("ok").toBool())
   {
+    found_.remove(package_);  // the file may have moved: find it again next time
+    load_clock_.invalidate();
     after_load_note_.clear();
     setStatus(reply.value("error").toString("config_tool gave no reason"), true);
     return;
@@ -216,10 +240,14 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
   path_ = path;
   if (load_clock_.isValid())
     ROS_INFO("ATOM Calibration panel: loaded %s in %.2f s", path_.toStdString().c_str(), load_clock_.elapsed() / 1000.0);
+  load_clock_.invalidate();
   form_->setConfig(reply.value("config").toObject(), reply.value("version"));
   live_tool_->copyCommandFrom(*tool_);
   live_->setPath(path_);
-  fetchLinks();
+  if (schema_done_)
+    fetchLinks();
+  else
+    links_wanted_ = true;  // after the schema
   setSensorButtonsEnabled(true);
   ui_->updateButton->setEnabled(true);
   ui_->fileLabel->setText(QStringLiteral("File: %1").arg(path_));

@@ -44,6 +44,7 @@ void ConfigurationTab::onLiveChecked(const QJsonArray& problems)
 
 void ConfigurationTab::fetchLinks()
 {
+  links_wanted_ = false;
   links_tool_->copyCommandFrom(*tool_);
   if (links_tool_->busy())
     return;
