@@ -1,10 +1,14 @@
 // Qt-level tests of the panel as a session: it fits a 1280x800 window docked (twice, too), and
-// what the user chose (the LiDAR seed sensor) comes back when RViz reopens the layout.
+// what the user chose (the LiDAR seed sensor) comes back when RViz reopens the layout, which the
+// panel leaves unchanged when nothing was changed.
 #include <gtest/gtest.h>
 
 #include <QComboBox>
 #include <QDockWidget>
+#include <QFile>
 #include <QMainWindow>
+#include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
 
 #include <rviz/config.h>
@@ -60,4 +64,33 @@ TEST(PanelSession, TheSeedSensorComesBack)
   // A config that loads again (Update File) keeps the choice too.
   restored.collectDataTab()->setConfig(demoSummary());
   EXPECT_EQ(child<QComboBox>(restored.collectDataTab(), "seedSensorCombo")->currentData().toString(), "lidar2d");
+}
+
+TEST(PanelSession, ReopeningALayoutLeavesItUnchanged)
+{
+  // RViz asks to save the layout at exit when a panel says its config changed: loading the
+  // layout's own config file, reading calibrate's flags and pre-filling from them is no change.
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const QString config_path = dir.filePath("config.yml");
+  QFile(config_path).open(QIODevice::WriteOnly);
+  qputenv("ATOM_CONFIG_TOOL", QByteArray::fromStdString(g_fake_config_tool));
+  qputenv("FAKE_CONFIG_PATH", config_path.toUtf8());
+  rviz::Config config;
+  config.mapSetValue("Current Tab", 2);
+  config.mapMakeChild("Configuration").mapSetValue("Package", "fake_calibration");
+  config.mapMakeChild("Collect Data").mapSetValue("Seed Sensor", "lidar2d");
+  CalibrationPanel panel;
+  qunsetenv("ATOM_CONFIG_TOOL");
+  panel.onInitialize();
+  panel.load(config);  // RViz ignores what is said while it loads
+  QSignalSpy changed(&panel, &rviz::Panel::configChanged);
+  ASSERT_TRUE(waitFor([&]() { return panel.configurationTab()->configPath() == config_path; }, 8000))
+      << statusOf(panel.configurationTab());
+  ASSERT_TRUE(waitFor([&]() { return panel.calibrationTab()->flagsDone(); }, 15000));
+  pump(500);
+  EXPECT_EQ(changed.count(), 0) << "the panel marked the layout changed without a user action";
+  EXPECT_EQ(child<QComboBox>(panel.collectDataTab(), "seedSensorCombo")->currentData().toString(), "lidar2d");
+  panel.setCurrentTab(3);  // the user goes to another tab: that is remembered
+  EXPECT_GE(changed.count(), 1);
 }

@@ -79,6 +79,8 @@ public:
 Q_SIGNALS:
   /** @brief A flag was turned on/off or a value edited (not emitted while loading). */
   void changed();
+  /** @brief The user turned a flag on/off or edited a value (not a pre-fill or a load). */
+  void edited();
 
 private:
   struct Row

@@ -111,6 +111,7 @@ private:
   bool schema_done_ = false;
   bool schema_started_ = false;
   bool startup_load_ = false;  // the .rviz config names a file or package to load at start
+  bool startup_load_pending_ = false;  // ... and it has not loaded yet
   bool links_wanted_ = false;  // a file loaded before the schema answered
   QMap<QString, QString> found_;  // package -> its config.yml, as `find` answered
 };

@@ -50,6 +50,7 @@ ArgumentTable::ArgumentTable(QTableWidget* table, QObject* parent) : QObject(par
     {
       touched_.insert(item->data(Qt::UserRole).toString());  // ticked or unticked by the user
       Q_EMIT changed();
+      Q_EMIT edited();
     }
   });
 }
@@ -180,6 +181,7 @@ void ArgumentTable::onEdited(const QString& dest)
     row.item->setCheckState(Qt::Checked);
   }
   Q_EMIT changed();
+  Q_EMIT edited();
 }
 
 FlagStates ArgumentTable::states() const

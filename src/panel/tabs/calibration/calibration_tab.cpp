@@ -42,6 +42,7 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   connect(ui_->helpButton, &QPushButton::clicked, this, &CalibrationTab::onHelpClicked);
   connect(ui_->resultTabs, &QTabWidget::currentChanged, this, &CalibrationTab::settingsChanged);
   connect(table_, &ArgumentTable::changed, this, &CalibrationTab::onArgumentsChanged);
+  connect(table_, &ArgumentTable::edited, this, &CalibrationTab::settingsChanged);  // the user's, not a pre-fill
   connect(run_, &RunControl::runningChanged, this, &CalibrationTab::updateButtons);
   connect(run_, &RunControl::startFailed, this, [this]() { results_->showNoResults("calibrate did not start."); });
   connect(run_, &RunControl::finished, this, &CalibrationTab::onRunFinished);
@@ -138,7 +139,6 @@ QString CalibrationTab::commandLine() const
 void CalibrationTab::onArgumentsChanged()
 {
   updateCommandLine();
-  Q_EMIT settingsChanged();
 }
 
 void CalibrationTab::updateCommandLine()

@@ -72,6 +72,8 @@ CollectDataTab::CollectDataTab(QWidget* parent)
   connect(ui_->collectionsTree, &QTreeWidget::itemSelectionChanged, this, &CollectDataTab::onTreeSelectionChanged);
   connect(ui_->seedSensorCombo, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
           &CollectDataTab::onSeedSensorChanged);
+  // Only the user's choice changes the layout (a config that loads refills the list).
+  connect(ui_->seedSensorCombo, QOverload<int>::of(&QComboBox::activated), this, &CollectDataTab::settingsChanged);
   connect(backend_, &BackendLink::availabilityChanged, this, &CollectDataTab::onAvailabilityChanged);
   connect(backend_, &BackendLink::busyChanged, this, [this](bool busy) {
     busy_ = busy;
@@ -261,7 +263,6 @@ void CollectDataTab::onSeedSensorChanged()
 {
   showSeed();
   updateEnabled();
-  Q_EMIT settingsChanged();
 }
 
 void CollectDataTab::showSeed()

@@ -114,6 +114,7 @@ void ConfigurationTab::load(const rviz::Config& config)
   if (config.mapGetInt("Sub Tab", &sub_tab))
     ui_->subTabs->setCurrentIndex(sub_tab);
   startup_load_ = (config.mapGetString("Config File", &path) && !path.isEmpty()) || !package_.isEmpty();
+  startup_load_pending_ = startup_load_;
   if (!path.isEmpty())
     QTimer::singleShot(0, this, [this, path]() { loadFile(path); });
   else if (!package_.isEmpty())
@@ -176,6 +177,7 @@ void ConfigurationTab::onLoadClicked()
   if (package != package_)
   {
     package_ = package;
+    startup_load_pending_ = false;
     Q_EMIT settingsChanged();
   }
   load_clock_.start();  // Load File: find + load
@@ -229,6 +231,7 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
   fetchSchema();  // after the first load (no-op once asked)
   if (!reply.value("ok").toBool())
   {
+    startup_load_pending_ = false;
     found_.remove(package_);  // the file may have moved: find it again next time
     load_clock_.invalidate();
     after_load_note_.clear();
@@ -261,8 +264,11 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
                          .arg(problems().size()),
               true);
   Q_EMIT configLoaded(summary());
-  if (path_changed)
+  // The file the layout names, loaded again at start, is no change to the layout (RViz would ask
+  // to save it at exit); another file is.
+  if (path_changed && !startup_load_pending_)
     Q_EMIT settingsChanged();
+  startup_load_pending_ = false;
 }
 
 ConfigSummary ConfigurationTab::summary() const
