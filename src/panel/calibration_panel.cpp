@@ -1,5 +1,10 @@
 #include "atom_rviz_calibration/calibration_panel.h"
 
+#include <QElapsedTimer>
+#include <QFrame>
+#include <QScrollArea>
+#include <QTimer>
+
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/console.h>
 
@@ -12,6 +17,11 @@
 
 namespace atom_rviz_calibration
 {
+namespace
+{
+constexpr int kFlagsAtLatestMs = 4000;
+}  // namespace
+
 CalibrationPanel::CalibrationPanel(QWidget* parent)
   : rviz::Panel(parent)
   , ui_(std::make_unique<Ui::CalibrationPanel>())
@@ -23,15 +33,45 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   qRegisterMetaType<ConfigSummary>();
   qRegisterMetaType<DatasetSummary>();
   ui_->setupUi(this);
-  ui_->configurationPageLayout->addWidget(configuration_);
-  ui_->initialEstimatePageLayout->addWidget(initial_estimate_);
-  ui_->collectDataPageLayout->addWidget(collect_data_);
-  ui_->calibrationPageLayout->addWidget(calibration_);
+  // Each tab scrolls inside the panel rather than making the window as tall as its content: the
+  // panel docks in a 1280x800 window, beside other panels (or a second panel).
+  const std::pair<QLayout*, QWidget*> pages[] = { { ui_->configurationPageLayout, configuration_ },
+                                                  { ui_->initialEstimatePageLayout, initial_estimate_ },
+                                                  { ui_->collectDataPageLayout, collect_data_ },
+                                                  { ui_->calibrationPageLayout, calibration_ } };
+  for (const auto& page : pages)
+  {
+    auto* scroll = new QScrollArea;
+    scroll->setObjectName(page.second->objectName() + "Scroll");
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+    scroll->setWidget(page.second);
+    page.first->addWidget(scroll);
+  }
 
   connect(configuration_, &ConfigurationTab::configLoaded, initial_estimate_, &InitialEstimateTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, collect_data_, &CollectDataTab::setConfig);
   connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::setConfig);
+  // calibrate's flags are read once the config has loaded (or the Calibration tab is shown, or
+  // after a few seconds): one Python process less competing with RViz's start-up.
+  calibration_->deferFlags();
+  connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::startFlags);
+  QTimer::singleShot(kFlagsAtLatestMs, calibration_, &CalibrationTab::startFlags);
   connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
+
+  // Start-up milestones in the log (where the time to a usable panel goes).
+  auto clock = std::make_shared<QElapsedTimer>();
+  clock->start();
+  connect(configuration_, &ConfigurationTab::configLoaded, this, [clock](const ConfigSummary& s) {
+    ROS_INFO("ATOM Calibration panel: config loaded (%d sensors) %.1f s after the panel was made", s.sensors.size(),
+             clock->elapsed() / 1000.0);
+  });
+  for (BackendLink* link : { initial_estimate_->backend(), collect_data_->backend() })
+    connect(link, &BackendLink::availabilityChanged, this, [clock, link](bool up) {
+      ROS_INFO("ATOM Calibration panel: %s %s %.1f s after the panel was made", link->nodeName().toStdString().c_str(),
+               up ? "available" : "not running", clock->elapsed() / 1000.0);
+    });
 
   connect(configuration_, &ConfigurationTab::settingsChanged, this, &rviz::Panel::configChanged);
   connect(initial_estimate_, &InitialEstimateTab::settingsChanged, this, &rviz::Panel::configChanged);

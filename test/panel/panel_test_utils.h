@@ -4,6 +4,7 @@
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QEventLoop>
+#include <QFile>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QTimer>
@@ -19,6 +20,12 @@
 inline void PrintTo(const QString& s, std::ostream* os)
 {
   *os << '"' << s.toStdString() << '"';
+}
+
+/** ... and a QString streamed into a failure message. */
+inline std::ostream& operator<<(std::ostream& os, const QString& s)
+{
+  return os << s.toStdString();
 }
 
 namespace panel_test
@@ -44,6 +51,13 @@ inline bool waitFor(const std::function<bool()>& done, int timeout_ms = 4000)
 inline void pump(int ms)
 {
   waitFor([]() { return false; }, ms);
+}
+
+/** The text of file @p path ("" when it cannot be read). */
+inline QString readFile(const QString& path)
+{
+  QFile f(path);
+  return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();
 }
 
 /**

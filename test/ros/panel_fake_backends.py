@@ -1,35 +1,43 @@
 #!/usr/bin/env python3
-"""Stand-in back ends for the panel screenshot test: just enough of set_initial_estimate,
-collect_data (+ data_labeler markers) and calibrate's progress topic for every tab to show
-content. Not a test of the real nodes (their own tests do that)."""
+"""Stand-in back ends for the panel screenshot tests: just enough of set_initial_estimate,
+collect_data (+ data_labeler markers, its readiness and auto-save switch) and calibrate's progress
+topic for every tab to show content. Not a test of the real nodes (their own tests do that)."""
 import json
 import math
 
 import rospy
-from std_srvs.srv import Trigger, TriggerResponse
+from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerPose, InteractiveMarkerUpdate
 
-from atom_rviz_calibration.msg import OptimizationProgress
+from atom_rviz_calibration.msg import CollectReadiness, OptimizationProgress
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset, GetDatasetResponse,
                                        GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
                                        SaveCollection, SaveCollectionResponse, SetSensorInteractiveMarker,
                                        SetSensorInteractiveMarkerResponse)
 
 SENSORS = {"hand_camera": "ee_link", "world_camera": "tripod_top", "lidar3d": "tripod_top", "lidar2d": "base_link"}
+MODALITIES = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
 COLLECTIONS = 6
-
+CORNERS = 70  # the demo's ChArUco board: 10 x 7 inner corners
 
 def dataset():
+    """Collections 000-005: 002 incomplete (world_camera missed the board), 003 incomplete (lidar3d),
+    004 with a partial hand_camera detection; the rest complete."""
     collections = {}
     for c in range(COLLECTIONS):
         lidar_seen = c % 4 != 3
+        hand = CORNERS - 18 if c == 4 else CORNERS
         collections["%03d" % c] = {"labels": {"pattern_1": {
-            "hand_camera": {"detected": True, "idxs": [{"id": i, "x": 10.0 * i, "y": 5.0} for i in range(80 - c)]},
-            "world_camera": {"detected": c != 2, "idxs": [] if c == 2 else [{"id": i, "x": 1.0, "y": 2.0} for i in range(88)]},
+            "hand_camera": {"detected": True, "idxs": [{"id": i, "x": 10.0 * i, "y": 5.0} for i in range(hand)]},
+            "world_camera": {"detected": c != 2,
+                             "idxs": [] if c == 2 else [{"id": i, "x": 1.0, "y": 2.0} for i in range(CORNERS)]},
             "lidar3d": {"detected": lidar_seen, "idxs": list(range(600 + 17 * c)) if lidar_seen else [],
                         "idxs_limit_points": []},
             "lidar2d": {"detected": True, "idxs": list(range(40 + c)), "idxs_limit_points": [0, 39 + c]}}}}
     return json.dumps({"_metadata": {"version": "3.0", "dataset_file": "/tmp/atom_demo/dataset/dataset.json"},
+                       "sensors": {s: {"modality": m} for s, m in MODALITIES.items()},
+                       "patterns": {"pattern_1": {"corners": [{"id": i, "x": 0.0, "y": 0.0, "z": 0.0}
+                                                              for i in range(CORNERS)]}},
                        "collections": collections})
 
 
@@ -59,7 +67,16 @@ def main():
                                  lambda req: TriggerResponse(True, "reset every sensor to its saved pose (fake)")))
     servers.append(rospy.Service("/collect_data/get_dataset", GetDataset, lambda req: GetDatasetResponse(True, dataset())))
     servers.append(rospy.Service("/collect_data/save_collection", SaveCollection,
-                                 lambda req: SaveCollectionResponse(False, "fake back end: nothing to save")))
+                                 lambda req: SaveCollectionResponse(
+                                     False, "not saved: lidar2d: moving (board centroid moved 14 mm)")))
+    auto = {"on": False}
+
+    def set_auto_save(req):
+        auto["on"] = bool(req.data)
+        return SetBoolResponse(True, "auto-save on: a collection each time the scene stands still for 2 s"
+                               if req.data else "auto-save off")
+    servers.append(rospy.Service("/collect_data/set_auto_save", SetBool, set_auto_save))
+    readiness = rospy.Publisher("/collect_data/readiness", CollectReadiness, queue_size=1, latch=True)
     servers.append(rospy.Service("/collect_data/delete_collection", DeleteCollection,
                                  lambda req: DeleteCollectionResponse(False, "fake back end: nothing deleted")))
     ie = rospy.Publisher("/set_initial_estimate/update", InteractiveMarkerUpdate, queue_size=10)
@@ -75,6 +92,15 @@ def main():
             pose("lidar3d", "tripod_top", 0.15, 0.2, 0.12), pose("lidar2d", "base_link", 0.3, 0.0, 0.2)]))
         dl.publish(InteractiveMarkerUpdate(type=InteractiveMarkerUpdate.UPDATE, poses=[
             pose("lidar3d", "lidar3d", 0.94, 1.26, -0.10), pose("lidar2d", "lidar2d_link", 1.5, 0.2, 0.0)]))
+        if it % 2 == 0:  # ~5 Hz, as collect_data
+            r = CollectReadiness()
+            r.header.stamp = rospy.Time.now()
+            r.sensors = list(SENSORS)
+            r.detected, r.still, r.fresh = [True, True, True, True], [True, True, True, False], [True, True, True, True]
+            r.reasons = ["", "", "", "moving (board centroid moved 14 mm)"]
+            r.ready, r.auto_save = False, auto["on"]
+            r.message = "not ready: lidar2d: moving (board centroid moved 14 mm)"
+            readiness.publish(r)
         if connected_at is None and progress.get_num_connections() > 0:
             connected_at = it
         if connected_at is not None and it - connected_at >= 20 and k < 25:

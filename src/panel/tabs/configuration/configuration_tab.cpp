@@ -1,14 +1,21 @@
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 
+#include <QComboBox>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QTimer>
+
+#include <ros/console.h>
 
 #include "atom_rviz_calibration/common/tool_client.h"
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
 #include "atom_rviz_calibration/tabs/configuration/config_pages.h"
+#include "atom_rviz_calibration/tabs/configuration/live_check.h"
+#include "ui_config_sensors_page.h"
 #include "ui_configuration_tab.h"
 
 namespace atom_rviz_calibration
@@ -31,15 +38,29 @@ ConfigurationTab::ConfigurationTab(QWidget* parent)
   , ui_(std::make_unique<Ui::ConfigurationTab>())
   , tool_(new ConfigToolClient(this))
   , schema_tool_(new ConfigToolClient(this))
+  , live_tool_(new ConfigToolClient(this))
+  , links_tool_(new ConfigToolClient(this))
+  , live_(new LiveCheck(live_tool_, this))
 {
   ui_->setupUi(this);
   form_ = new ConfigForm(ui_->generalPage, ui_->patternPage, ui_->sensorsPage, ui_->subTabs, this);
   ui_->problemsList->hide();
   ui_->updateButton->setEnabled(false);
+  setSensorButtonsEnabled(false);
 
   connect(form_, &ConfigForm::edited, this, [this](int pending) {
-    setStatus(QStringLiteral("%1 unsaved change(s) — Update File writes them.").arg(pending));
+    setStatus(QStringLiteral("%1 unsaved change(s) — checking…").arg(pending));
+    live_->schedule(form_->changes());
   });
+  connect(live_, &LiveCheck::checked, this, &ConfigurationTab::onLiveChecked);
+  connect(live_, &LiveCheck::unavailable, this, [this](const QString& why) {
+    setStatus(QStringLiteral("%1 unsaved change(s) — %2.").arg(form_->changes().size()).arg(why), true);
+  });
+  const auto* sensors = ui_->sensorsPage->ui();
+  connect(sensors->addSensorButton, &QPushButton::clicked, this, &ConfigurationTab::onAddSensorClicked);
+  connect(sensors->removeSensorButton, &QPushButton::clicked, this, &ConfigurationTab::onRemoveSensorClicked);
+  connect(sensors->sensorCombo, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
+          [this]() { setSensorButtonsEnabled(!path_.isEmpty()); });
   connect(ui_->loadButton, &QPushButton::clicked, this, &ConfigurationTab::onLoadClicked);
   connect(ui_->browseButton, &QPushButton::clicked, this, &ConfigurationTab::onBrowseClicked);
   connect(ui_->updateButton, &QPushButton::clicked, this, &ConfigurationTab::onUpdateClicked);
@@ -54,7 +75,12 @@ ConfigurationTab::ConfigurationTab(QWidget* parent)
   connect(ui_->problemsList, &QListWidget::itemClicked, this, &ConfigurationTab::onProblemActivated);
   connect(ui_->subTabs, &QTabWidget::currentChanged, this, &ConfigurationTab::settingsChanged);
   // Next turn of the event loop: whoever made this tab may still point configTool() elsewhere.
-  QTimer::singleShot(0, this, &ConfigurationTab::fetchSchema);
+  // (A config loaded at start-up goes first: the schema follows it, so the two processes do not
+  // compete for the CPU while RViz and the back end start.)
+  QTimer::singleShot(0, this, [this]() {
+    if (!startup_load_)
+      fetchSchema();
+  });
 }
 
 ConfigurationTab::~ConfigurationTab() = default;
@@ -87,7 +113,9 @@ void ConfigurationTab::load(const rviz::Config& config)
   }
   if (config.mapGetInt("Sub Tab", &sub_tab))
     ui_->subTabs->setCurrentIndex(sub_tab);
-  if (config.mapGetString("Config File", &path) && !path.isEmpty())
+  startup_load_ = (config.mapGetString("Config File", &path) && !path.isEmpty()) || !package_.isEmpty();
+  startup_load_pending_ = startup_load_;
+  if (!path.isEmpty())
     QTimer::singleShot(0, this, [this, path]() { loadFile(path); });
   else if (!package_.isEmpty())
     QTimer::singleShot(0, this, &ConfigurationTab::onLoadClicked);
@@ -97,6 +125,9 @@ void ConfigurationTab::load(const rviz::Config& config)
 
 void ConfigurationTab::fetchSchema()
 {
+  if (schema_started_)
+    return;
+  schema_started_ = true;
   schema_tool_->copyCommandFrom(*tool_);
   schema_tool_->start({ "schema" }, {}, [this](const QJsonObject& r) { onSchemaDone(r); });
 }
@@ -104,6 +135,8 @@ void ConfigurationTab::fetchSchema()
 void ConfigurationTab::onSchemaDone(const QJsonObject& reply)
 {
   schema_done_ = true;
+  if (links_wanted_)
+    fetchLinks();
   const QStringList modalities = strings(reply.value("modalities"));
   const QStringList pattern_types = strings(reply.value("pattern_types"));
   const QStringList dictionaries = strings(reply.value("dictionaries"));
@@ -130,6 +163,8 @@ void ConfigurationTab::loadPath(const QString& path)
 
 void ConfigurationTab::onLoadClicked()
 {
+  if (!discardEdits("load the file again"))
+    return;
   const QString package = ui_->packageEdit->text().trimmed();
   if (package.isEmpty())
   {
@@ -142,7 +177,14 @@ void ConfigurationTab::onLoadClicked()
   if (package != package_)
   {
     package_ = package;
+    startup_load_pending_ = false;
     Q_EMIT settingsChanged();
+  }
+  load_clock_.start();  // Load File: find + load
+  if (found_.contains(package))
+  {
+    loadFile(found_.value(package), true);  // found before: only the load (one process, not two)
+    return;
   }
   setBusy(true, QStringLiteral("Looking for package '%1'…").arg(package));
   tool_->start({ "find", package }, {}, [this](const QJsonObject& r) { onFindDone(r); });
@@ -153,14 +195,19 @@ void ConfigurationTab::onFindDone(const QJsonObject& reply)
   setBusy(false, {});
   if (!reply.value("ok").toBool())
   {
+    load_clock_.invalidate();
     setStatus(reply.value("error").toString("config_tool gave no reason"), true);
+    fetchSchema();
     return;
   }
-  loadFile(reply.value("path").toString());
+  found_.insert(package_, reply.value("path").toString());
+  loadFile(reply.value("path").toString(), true);
 }
 
 void ConfigurationTab::onBrowseClicked()
 {
+  if (!discardEdits("open another file"))
+    return;
   const QString start = path_.isEmpty() ? QString() : QFileInfo(path_).absolutePath();
   const QString file =
       QFileDialog::getOpenFileName(this, "Open calibration config", start, "Calibration config (*.yml *.yaml);;All files (*)");
@@ -168,19 +215,25 @@ void ConfigurationTab::onBrowseClicked()
     loadFile(file);
 }
 
-void ConfigurationTab::loadFile(const QString& path)
+void ConfigurationTab::loadFile(const QString& path, bool found)
 {
   if (tool_->busy())
     return;
   setBusy(true, QStringLiteral("Loading %1…").arg(path));
+  if (!found || !load_clock_.isValid())
+    load_clock_.start();
   tool_->start({ "load", path }, {}, [this](const QJsonObject& r) { onLoadDone(r); });
 }
 
 void ConfigurationTab::onLoadDone(const QJsonObject& reply)
 {
   setBusy(false, {});
+  fetchSchema();  // after the first load (no-op once asked)
   if (!reply.value("ok").toBool())
   {
+    startup_load_pending_ = false;
+    found_.remove(package_);  // the file may have moved: find it again next time
+    load_clock_.invalidate();
     after_load_note_.clear();
     setStatus(reply.value("error").toString("config_tool gave no reason"), true);
     return;
@@ -188,7 +241,17 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
   const QString path = reply.value("path").toString();
   const bool path_changed = path != path_;
   path_ = path;
+  if (load_clock_.isValid())
+    ROS_INFO("ATOM Calibration panel: loaded %s in %.2f s", path_.toStdString().c_str(), load_clock_.elapsed() / 1000.0);
+  load_clock_.invalidate();
   form_->setConfig(reply.value("config").toObject(), reply.value("version"));
+  live_tool_->copyCommandFrom(*tool_);
+  live_->setPath(path_);
+  if (schema_done_)
+    fetchLinks();
+  else
+    links_wanted_ = true;  // after the schema
+  setSensorButtonsEnabled(true);
   ui_->updateButton->setEnabled(true);
   ui_->fileLabel->setText(QStringLiteral("File: %1").arg(path_));
   setProblems(reply.value("problems").toArray());
@@ -201,8 +264,11 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
                          .arg(problems().size()),
               true);
   Q_EMIT configLoaded(summary());
-  if (path_changed)
+  // The file the layout names, loaded again at start, is no change to the layout (RViz would ask
+  // to save it at exit); another file is.
+  if (path_changed && !startup_load_pending_)
     Q_EMIT settingsChanged();
+  startup_load_pending_ = false;
 }
 
 ConfigSummary ConfigurationTab::summary() const
@@ -211,6 +277,7 @@ ConfigSummary ConfigurationTab::summary() const
   s.path = path_;
   s.package_name = package_;
   s.anchored_sensor = form_->value("anchored_sensor").toString();
+  s.description_path = form_->value("description_path").toString();
   for (const QString& name : form_->sensorNames())
   {
     const QString p = "sensors." + name + ".";
@@ -234,6 +301,7 @@ void ConfigurationTab::onUpdateClicked()
     setStatus("Nothing to write: no field was edited since the file was loaded.");
     return;
   }
+  live_->cancel();
   const QByteArray body = QJsonDocument(QJsonObject{ { "changes", changes } }).toJson(QJsonDocument::Compact);
   setBusy(true, QStringLiteral("Writing %1 change(s) to %2…").arg(changes.size()).arg(path_));
   tool_->start({ "save", path_ }, body, [this](const QJsonObject& r) { onSaveDone(r); });
@@ -247,6 +315,11 @@ void ConfigurationTab::onSaveDone(const QJsonObject& reply)
     const QString path = path_;
     setProblems({});
     after_load_note_ = QStringLiteral("Saved %1. ").arg(path);
+    // The nodes read config.yml when they start: say so where it is seen, once it matters.
+    ui_->restartHintLabel->setText(
+        "Running nodes keep the config they started with: restart set_initial_estimate and collect_data "
+        "(their launch files) to use the saved file.");
+    ui_->restartHintLabel->setStyleSheet("color: #e68a00;");
     if (reply.contains("config"))
       onLoadDone(reply);  // the core answers with the file as it now is
     else
