@@ -130,9 +130,11 @@ def test_stereo_rms_per_point_is_opencvs_reprojection_error(photographs):
     s = out.problem.sensor("right_camera")
     K = np.array(ds["sensors"]["right_camera"]["camera_info"]["K"]).reshape(3, 3)
     D = np.array(ds["sensors"]["right_camera"]["camera_info"]["D"])
+    from atom_rviz_calibration.optim.residuals import pattern_world
+    Tws, Twp = s.chain.evaluate(st, out.problem), pattern_world(out.problem, st)
     err = []
     for c in range(len(out.problem.collections)):
-        T = invert(s.P[c] @ st.A["right_camera"] @ s.Q[c]) @ out.problem.W[c] @ st.B[c]  # pattern -> camera
+        T = invert(Tws[c]) @ Twp[c]  # pattern -> camera (one pattern: view c is collection c)
         rows = s.ci == c
         uv, _ = cv2.projectPoints(s.X[rows], cv2.Rodrigues(T[:3, :3])[0], T[:3, 3], K, D)
         err.append(uv.reshape(-1, 2) - s.uv[rows])

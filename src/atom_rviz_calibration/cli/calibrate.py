@@ -15,11 +15,14 @@ import time
 
 from ..config import MODALITIES
 from ..dataset import load_dataset, load_sensor_data, select_collections, select_sensors
-from ..errors import AtomError, CalibrationError, DatasetError, UnobservableError
+from ..errors import AtomError, CalibrationError, DatasetError, SelectionError, UnobservableError
 from ..fileio import atomic_write_bytes
+from ..geometry import Robot
 from ..optim import (EXIT_CODES, RMS_NOTE, Options, build_problem, calibrate, collection_table, covariance, evaluate,
-                     failure_dict, initial_state, load_truth, optimised_dataset, results_dict, sensor_table,
-                     transform_sigmas, verdict_lines, write_dataset, write_urdf)
+                     failure_dict, initial_state, load_truth, optimised_dataset, params_table, results_dict,
+                     sensor_table, transform_sigmas, verdict_lines, write_dataset, write_urdf)
+from ..optim.export import description_candidates, description_path, load_truth_params
+from ..optim.joints import PARAMS as JOINT_PARAMS
 from . import flags
 from .progress import make_progress
 
@@ -46,13 +49,47 @@ def _load(path):
     return d, folder, load_data
 
 
-def options_from_args(args, dataset):
+def select_names(text, names, what, flag):
+    """Names chosen by a selection (the sensor selection's syntax; ``none`` chooses nothing), in
+    the order of ``names``; SelectionError naming ``flag`` and ``what`` otherwise."""
+    if isinstance(text, str) and text.strip().lower() == "none":
+        return []
+    try:
+        return select_sensors(text, names)
+    except SelectionError as exc:
+        msg = str(exc).replace("sensor selection", f"{flag}: {what} selection").replace("unknown sensor", f"unknown {what}")
+        raise SelectionError(msg.replace("no sensor; sensors:", f"no {what}; {what}s:").replace("; sensors:", f"; {what}s:")) from None
+
+
+def _description(dataset, folder):
+    """A loader of the dataset's robot description (for joints whose type and axis it does not record)."""
+    def load():
+        path = description_path(dataset, folder)
+        if path is None:
+            raise DatasetError("calibration_config.description_file does not resolve to a readable file (tried "
+                               f"{', '.join(description_candidates(dataset, folder)) or 'nothing'})")
+        return Robot.from_file(path)
+    return load
+
+
+def options_from_args(args, dataset, folder=None):
     """Options from the flags; selections through the safe parser (SelectionError if bad)."""
     sensors = collections = None
+    names = list(dataset.get("sensors") or {})
     if args.sensor_selection_function:
-        sensors = select_sensors(args.sensor_selection_function, list(dataset.get("sensors") or {}))
+        sensors = select_sensors(args.sensor_selection_function, names)
     if args.collection_selection_function:
         collections = select_collections(args.collection_selection_function, sorted(dataset.get("collections") or {}))
+    cfg = dataset.get("calibration_config") or {}
+    picks = {}
+    for dest, flag, what, pool in (
+            ("pattern_selection_function", "-psf", "pattern", list(cfg.get("calibration_patterns") or {})),
+            ("joint_selection_function", "-jsf", "joint", list(cfg.get("joints") or {})),
+            ("joint_parameter_selection_function", "-jpsf", "joint parameter", list(JOINT_PARAMS)),
+            ("additional_tf_selection_function", "-atsf", "additional transform", list(cfg.get("additional_tfs") or {}))):
+        text = getattr(args, dest, None)
+        picks[dest] = None if text is None else select_names(text, pool, what, flag)
+    anchored = select_names(args.anchor_sensors, names, "sensor", "-as") if args.anchor_sensors else None
     sigma = {m: args.rgb_sigma if m == "rgb" else args.lidar_sigma for m in MODALITIES}  # px for cameras, else m
     return Options(sigma=sigma, optimize_intrinsics=args.optimize_intrinsics,
                    use_incomplete_collections=args.use_incomplete_collections,
@@ -61,7 +98,10 @@ def options_from_args(args, dataset):
                    loss=args.loss, f_scale=args.f_scale, max_iterations=args.max_iterations, pattern=args.pattern,
                    lidar_residual=args.lidar_residual, estimate_noise=not args.fixed_noise_sigmas,
                    reject_outliers=not args.no_outlier_rejection, outlier_threshold=args.outlier_threshold,
-                   sensors=sensors, collections=collections)
+                   sensors=sensors, collections=collections, patterns=picks["pattern_selection_function"],
+                   joints=picks["joint_selection_function"], joint_params=picks["joint_parameter_selection_function"],
+                   additional_tfs=picks["additional_tf_selection_function"], anchor_patterns=args.anchor_patterns,
+                   anchored_sensors=anchored, description=_description(dataset, folder))
 
 
 def _write_results(path, res):
@@ -79,16 +119,22 @@ def run(args, progress=None, stop=None):
     progress = progress or (lambda rec: None)
     try:
         dataset, folder, load_data = _load(args.json_file)
-        options = options_from_args(args, dataset)
+        options = options_from_args(args, dataset, folder)
         problem = build_problem(dataset, load_data, options)
         truth = load_truth(args.ground_truth, dataset) if args.ground_truth else None
+        truth_params = load_truth_params(args.ground_truth, dataset) if args.ground_truth else None
     except AtomError as exc:
         _final(progress, "failed", str(exc))
         return 2, failure_dict(str(exc), code=2)
     if args.verbose:
+        pats = ", ".join(f"{p.name} ({'anchored' if p.anchored else 'fixed' if p.fixed else 'one pose per collection'})"
+                         for p in problem.patterns)
         print(f"{len(problem.collections)} collections, sensors {[s.name for s in problem.sensors]}, "
-              f"anchored {problem.anchored_sensor}, pattern {problem.pattern_name} "
-              f"({'fixed' if problem.pattern_fixed else 'one pose per collection'})")
+              f"anchored {problem.anchored or None}, pattern{'s' if len(problem.patterns) > 1 else ''} {pats}")
+        for name, jm in problem.joints.items():
+            print(f"  joint {name} ({jm.type}): {', '.join(jm.param_names)}")
+        for name, tf in problem.tfs.items():
+            print(f"  additional transform {name}: {tf.parent} -> {tf.child}")
         for c, why in problem.dropped.items():
             print(f"  removed collection {c}: {why}")
     try:
@@ -99,9 +145,10 @@ def run(args, progress=None, stop=None):
     problem, result = outcome.problem, outcome.result
     cov, sigma2 = covariance(problem, evaluate(problem, result.state, jac=True), options.loss, options.f_scale)
     blocks = evaluate(problem, result.state, moments=False)  # every residual, for the tables
-    outputs, errors = _export(args, dataset, folder, problem, result.state)
+    outputs, errors, notes = _export(args, dataset, folder, problem, result.state)
     res = results_dict(problem, result, blocks, transform_sigmas(problem, cov), truth, outputs,
-                       extra={"residual_variance_factor": sigma2}, outcome=outcome)
+                       extra={"residual_variance_factor": sigma2}, outcome=outcome, cov=cov, truth_params=truth_params)
+    res["warnings"] += notes
     if errors:  # the estimate may be fine, but what was asked for is not there
         res["outputs"]["errors"] = errors
         res.update(status="failed", verdict="failed", exit_code=EXIT_CODES["failed"],
@@ -115,9 +162,9 @@ def run(args, progress=None, stop=None):
 def _export(args, dataset, folder, problem, state):
     """Write -oj and -ox (each on its own: one failing does not stop the other).
 
-    Returns ``(outputs, errors)``: {"json" / "urdf": absolute path, "urdf_written_as"} and
-    {"json" / "urdf": reason}."""
-    outputs, errors = {}, {}
+    Returns ``(outputs, errors, notes)``: {"json" / "urdf": absolute path, "urdf_written_as"},
+    {"json" / "urdf": reason} and what -ox left out."""
+    outputs, errors, notes = {}, {}, []
     if args.output_json:
         try:
             write_dataset(optimised_dataset(dataset, problem, state), args.output_json, folder)
@@ -126,12 +173,12 @@ def _export(args, dataset, folder, problem, state):
             errors["json"] = str(exc)
     if args.output_xacro:
         try:
-            how = write_urdf(dataset, problem, state, args.output_xacro, base_dir=folder)
+            how, notes = write_urdf(dataset, problem, state, args.output_xacro, base_dir=folder)
             outputs["urdf"] = os.path.abspath(args.output_xacro)
             outputs["urdf_written_as"] = how  # "edited": the description's text; "expanded": the URDF
         except AtomError as exc:
             errors["urdf"] = str(exc)
-    return outputs, errors
+    return outputs, errors, notes
 
 
 def main(argv=None):
@@ -147,6 +194,9 @@ def main(argv=None):
     code, res = run(args, progress=progress, stop=lambda: stopped["flag"])
     if res.get("sensors"):
         print(sensor_table(res))
+        params = params_table(res)
+        if params:
+            print(params)
         if args.verbose:
             print(collection_table(res))
         print(RMS_NOTE)

@@ -31,12 +31,14 @@ from ..fileio import atomic_write_bytes
 from . import robot
 from .config import CONFIG_FILE, DemoError, demo_config
 from .lidar import LIDAR2D
-from .scenario import scenario
+from . import held
+from .scenario import scenario as scenario_stops
 from .sim import SENSORS, DemoSim
 from .truth import ground_truth
 
 DATE = "2026-01-01T00:00:00"  # fixed, so the same seed gives the same bytes
 STOP_PERIOD = 5  # seconds between the stamps of consecutive collections
+SCENARIOS = ("board", "held")
 
 
 def _header(i, frame):
@@ -82,15 +84,14 @@ def _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, folder, side
     return data, {"detected": True, "idxs": [{"id": int(k), "x": float(uv[k, 0]), "y": float(uv[k, 1])} for k in ids]}
 
 
-def _lidar3d(sim, i, stop, labels, range_noise, rng, folder):
+def _lidar3d(sim, i, stop, labels, range_noise, rng):
+    """``(data, label, fields)``: the cloud's fields (x y z intensity ring) are for its PCD file."""
     cloud = sim.cloud(stop.joints, stop.T_world_pattern, range_noise, rng, board_only=labels == "perfect")
     pts = cloud["points"]
     data = {"header": _header(i, "lidar3d"), "height": 1, "width": int(len(pts)),
-            "fields": ["x", "y", "z", "intensity", "ring"], "is_dense": True}
-    name = f"lidar3d_{collection_key(i)}.pcd"
-    write_pcd(os.path.join(folder, name), {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2],
-                                           "intensity": cloud["intensity"], "ring": cloud["ring"]})
-    data["data_file"] = name
+            "fields": ["x", "y", "z", "intensity", "ring"], "is_dense": True,
+            "data_file": f"lidar3d_{collection_key(i)}.pcd"}
+    fields = {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2], "intensity": cloud["intensity"], "ring": cloud["ring"]}
     if labels == "detect":
         seed = sim.board_centre("lidar3d", stop.joints, stop.T_world_pattern) + rng.normal(0, 0.05, 3)
         lab = label_cloud(pts, cloud["ring"], seed, sim.pattern)
@@ -103,7 +104,7 @@ def _lidar3d(sim, i, stop, labels, range_noise, rng, folder):
             az = (az - np.arctan2(pts[:, 1].mean(), pts[:, 0].mean()) + np.pi) % (2 * np.pi) - np.pi
         label = {"detected": bool(ok), "idxs": [int(v) for v in idxs] if ok else [],
                  "idxs_limit_points": _ring_limits(cloud["ring"], az, idxs) if ok else []}
-    return data, label
+    return data, label, fields
 
 
 def _lidar2d(sim, i, stop, labels, range_noise, rng):
@@ -128,12 +129,35 @@ def _lidar2d(sim, i, stop, labels, range_noise, rng):
     return data, label
 
 
+def collection(sim, i, stop, seed, labels="perfect", image_noise=0.5, range_noise=0.01, pixel_noise=2.0, folder=None,
+               side_files=False, sensors=SENSORS):
+    """One collection of stop ``i``: ``(entry, clouds)``, ``entry`` its dataset.json record (the
+    nominal transforms at the recorded joint positions, the labels), ``clouds`` {sensor: fields}
+    the 3D LiDAR's cloud (``x y z intensity ring`` arrays, ``file``: its PCD name). Camera images
+    are written to ``folder`` only with ``detect`` labels and ``side_files``."""
+    data, labs, clouds = {}, {}, {}
+    for k, s in enumerate(SENSORS):
+        rng = np.random.default_rng([seed, i, k, 53])
+        if s not in sensors:
+            continue
+        if s in robot.CAMERAS:
+            data[s], labs[s] = _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, folder, side_files)
+        elif s == "lidar3d":
+            data[s], labs[s], clouds[s] = _lidar3d(sim, i, stop, labels, range_noise, rng)
+            clouds[s]["file"] = data[s]["data_file"]
+        else:
+            data[s], labs[s] = _lidar2d(sim, i, stop, labels, range_noise, rng)
+    entry = {"data": data, "labels": {"pattern_1": labs}, "transforms": sim.transforms(stop.joints),
+             "joints": {name: {"position": float(q)} for name, q in stop.joints.items()}}
+    return entry, clouds
+
+
 def _save_json(path, obj):
     atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=False) + "\n").encode("utf-8"))
 
 
 def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5, range_noise=0.01,
-                 pattern_type="charuco", side_files=True, pixel_noise=2.0, progress=None):
+                 pattern_type="charuco", side_files=True, pixel_noise=2.0, progress=None, scenario="board"):
     """Write a demo dataset folder.
 
     Parameters
@@ -156,6 +180,10 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
         labels index into them).
     pixel_noise : float
         ``detect`` labels: image intensity noise sigma, grey levels.
+    scenario : str
+        ``"board"``: the board on its stand, the arm aims the hand camera at it; ``"held"``: the arm
+        holds the board on an uncertain mount (an additional transform) and shows it to the
+        tripod's sensors (see :mod:`.held`).
 
     Returns
     -------
@@ -164,25 +192,44 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
     """
     if labels not in ("detect", "perfect"):
         raise DemoError(f"labels: expected 'detect' or 'perfect', got {labels!r}")
+    if scenario not in SCENARIOS:
+        raise DemoError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {scenario!r}")
     cfg = demo_config(pattern_type)  # validates pattern_type before anything is written
     output = os.path.abspath(os.path.expanduser(output))
     os.makedirs(output, exist_ok=True)
-    sim = DemoSim(seed, pattern_type)
-    stops = scenario(n_collections, seed, sim.pattern)
-    collections = {}
+    if scenario == "held":
+        sim, cfg = held.held_sim(seed, pattern_type), held.held_config(cfg)
+        stops = held.held_stops(sim, n_collections, seed)
+    else:
+        sim = DemoSim(seed, pattern_type)
+        stops = scenario_stops(n_collections, seed, sim.pattern)
+    dataset, clouds = assemble(sim, stops, cfg, seed, labels, image_noise, range_noise, pixel_noise, output,
+                               side_files, progress)
+    for per in clouds.values():
+        for fields in per.values():
+            write_pcd(os.path.join(output, fields.pop("file")), fields)
+    paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
+             "true_urdf": os.path.join(output, "true.urdf"), "ground_truth": os.path.join(output, "ground_truth.json"),
+             "config": os.path.join(output, "config.yml")}
+    save_dataset(dataset, paths["dataset"])
+    nominal, true = (held.held_urdfs(seed) if scenario == "held" else (robot.nominal_urdf(), robot.true_urdf(seed)))
+    atomic_write_bytes(paths["nominal_urdf"], nominal.encode("utf-8"))
+    atomic_write_bytes(paths["true_urdf"], true.encode("utf-8"))
+    _save_json(paths["ground_truth"], ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise,
+                                                   held.ADDITIONAL if scenario == "held" else None))
+    _copy_config(paths["config"], pattern_type, scenario)
+    return paths
+
+
+def assemble(sim, stops, cfg, seed, labels="perfect", image_noise=0.5, range_noise=0.01, pixel_noise=2.0, folder=None,
+             side_files=False, progress=None):
+    """The dataset dict of ``stops`` and the 3D LiDAR clouds {collection: {sensor: fields}} (see
+    :func:`collection`), in memory."""
+    collections, clouds = {}, {}
     for i, stop in enumerate(stops):
-        data, labs = {}, {}
-        for k, s in enumerate(SENSORS):
-            rng = np.random.default_rng([seed, i, k, 53])
-            if s in robot.CAMERAS:
-                data[s], labs[s] = _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, output, side_files)
-            elif s == "lidar3d":
-                data[s], labs[s] = _lidar3d(sim, i, stop, labels, range_noise, rng, output)
-            else:
-                data[s], labs[s] = _lidar2d(sim, i, stop, labels, range_noise, rng)
-        collections[collection_key(i)] = {
-            "data": data, "labels": {"pattern_1": labs}, "transforms": sim.transforms(stop.joints),
-            "joints": {name: {"position": float(q)} for name, q in stop.joints.items()}}
+        key = collection_key(i)
+        collections[key], clouds[key] = collection(sim, i, stop, seed, labels, image_noise, range_noise, pixel_noise,
+                                                   folder, side_files)
         if progress:
             progress(i + 1, len(stops))
     dataset = {"_metadata": {"version": "3.0", "date": DATE, "user": "atom_rviz_calibration demo",
@@ -190,22 +237,16 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
                              "demo": {"seed": seed, "labels": labels}},
                "calibration_config": cfg, "sensors": _sensors_entry(sim, cfg), "collections": collections,
                "patterns": {"pattern_1": sim.pattern.to_json()}}
-    paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
-             "true_urdf": os.path.join(output, "true.urdf"), "ground_truth": os.path.join(output, "ground_truth.json"),
-             "config": os.path.join(output, "config.yml")}
-    save_dataset(dataset, paths["dataset"])
-    atomic_write_bytes(paths["nominal_urdf"], robot.nominal_urdf().encode("utf-8"))
-    atomic_write_bytes(paths["true_urdf"], robot.true_urdf(seed).encode("utf-8"))
-    _save_json(paths["ground_truth"], ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise))
-    _copy_config(paths["config"], pattern_type)
-    return paths
+    return dataset, clouds
 
 
-def _copy_config(dest, pattern_type):
+def _copy_config(dest, pattern_type, scenario="board"):
     with open(CONFIG_FILE, encoding="utf-8") as f:
         text = f.read()
     if pattern_type != "charuco":
         text = text.replace('pattern_type: "charuco"', f'pattern_type: "{pattern_type}"')
+    if scenario == "held":
+        text = held.held_config_text(text)
     atomic_write_bytes(dest, text.encode("utf-8"))
 
 
@@ -222,6 +263,8 @@ def main(argv=None):
     ap.add_argument("--range-noise", type=float, default=0.01, help="LiDAR range noise sigma, m (default 0.01)")
     ap.add_argument("--pattern", choices=PATTERN_TYPES, default="charuco")
     ap.add_argument("--no-side-files", action="store_true", help="do not write camera images")
+    ap.add_argument("--scenario", choices=SCENARIOS, default="board",
+                    help="board: the board on a stand (default); held: the arm holds it on an uncertain mount")
     args = ap.parse_args(argv)
     if args.collections < 1:
         ap.error("--collections must be >= 1")
@@ -232,7 +275,8 @@ def main(argv=None):
             print(f"collection {k}/{n}", file=sys.stderr, flush=True)
 
     paths = make_dataset(args.output, args.collections, args.seed, args.labels, args.image_noise, args.range_noise,
-                         args.pattern, not args.no_side_files, args.pixel_noise, progress=progress)
+                         args.pattern, not args.no_side_files, args.pixel_noise, progress=progress,
+                         scenario=args.scenario)
     for key, path in paths.items():
         print(f"{key}: {path}")
     print(f"time: {time.monotonic() - t0:.2f} s")

@@ -166,3 +166,65 @@ def scenario(n_stops, seed=0, pattern=None):
         joints = dict(PARKED) if kind == "no_hand" else _arm_for(T, pattern, rng)
         stops.append(Stop(joints=joints, T_world_pattern=T, kind=kind))
     return stops
+
+
+def held_scenario(n_stops, seed, nominal, true_pose, pattern=None, camera="world_camera"):
+    """The stops of the held-board scenario: the arm shows the board (on its mount, see
+    :data:`.robot.HELD_JOINTS`) to the tripod's sensors.
+
+    Each stop's board centre is drawn inside the view of the tripod's ``camera`` 1.0-1.6 m away and
+    within the arm's reach, its printed face turned towards the camera and then tilted at random
+    (0.35 rad per axis); the joint positions come from numerical IK on the ``nominal`` robot.
+
+    Parameters
+    ----------
+    nominal : geometry Robot
+        The nominal description with the held board (``robot.nominal_robot(held=True)``).
+    true_pose : callable
+        ``joints -> T_world_pattern`` (4, 4): where the board really is for the recorded joints.
+
+    Returns
+    -------
+    list of Stop
+        ``kind == "held"``.
+    """
+    from scipy.optimize import least_squares  # noqa: PLC0415
+    from .robot import SENSOR_FRAMES
+    pattern = pattern or demo_pattern()
+    names = list(ARM_JOINTS)
+    lo, hi = np.array([ARM_JOINTS[n][0] for n in names]), np.array([ARM_JOINTS[n][1] for n in names])
+    chain = nominal.chain("world", "pattern_link")
+    Tc = nominal.fk("world", SENSOR_FRAMES[camera][0], {})
+    shoulder = nominal.fk("world", "upper_arm_link", {})[:3, 3]
+    x0, x1, y0, y1 = pattern.extent
+    mid = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
+
+    def board(q):
+        T = np.eye(4)
+        for j in chain:
+            T = T @ j.transform(q[names.index(j.name)] if j.name in names else 0.0)
+        return T
+    rng = np.random.default_rng([seed, 43])
+    stops, start = [], 0.5 * (lo + hi)
+    while len(stops) < int(n_stops):
+        off = rng.uniform(-0.25, 0.25, 2)
+        ray = Tc[:3, 2] + off[0] * Tc[:3, 0] + off[1] * Tc[:3, 1]
+        target = Tc[:3, 3] + rng.uniform(1.0, 1.6) * ray / np.linalg.norm(ray)
+        if np.linalg.norm(target - shoulder) > 1.1 or target[2] < 0.3:
+            continue
+        face = Tc[:3, 3] - target
+        face = matrix_from_rotvec(rng.normal(size=3) * 0.35) @ (face / np.linalg.norm(face))
+
+        def miss(q, target=target, face=face):
+            T = board(q)
+            return np.r_[T[:3, :3] @ mid + T[:3, 3] - target, -T[:3, 2] - face]
+        # any pose near the target will do (it only has to show the board): a close local optimum
+        # from the last stop's joints (or a random start), within 10 cm and about 20 degrees
+        fit = least_squares(miss, np.clip(start + rng.normal(0, 0.3, len(names)), lo, hi), bounds=(lo, hi),
+                            xtol=1e-6, ftol=1e-6)
+        r = fit.fun
+        if np.linalg.norm(r[:3]) < 0.1 and np.linalg.norm(r[3:]) < 0.35:
+            joints = {n: float(v) for n, v in zip(names, fit.x)}
+            stops.append(Stop(joints=joints, T_world_pattern=true_pose(joints), kind="held"))
+            start = fit.x if rng.uniform() < 0.5 else rng.uniform(0.6 * lo, 0.6 * hi)
+    return stops

@@ -27,21 +27,34 @@ class DemoSim:
         ``"charuco"`` or ``"chessboard"``.
     supersample : int
         Camera render supersampling factor.
+    nominal, true : geometry Robot, optional
+        The descriptions (default: the demo's nominal one and its true one for ``seed``).
+    biases : dict, optional
+        {joint: position bias}: the true joint positions are the recorded ones plus these
+        (radians, or metres for a prismatic joint).
     """
 
-    def __init__(self, seed=0, pattern_type="charuco", supersample=4):
+    def __init__(self, seed=0, pattern_type="charuco", supersample=4, nominal=None, true=None, biases=None):
         self.seed = int(seed)
         self.pattern = demo_pattern(pattern_type)
-        self.nominal = robot.nominal_robot()
-        self.true = robot.true_robot(self.seed)
+        self.nominal = nominal or robot.nominal_robot()
+        self.true = true or robot.true_robot(self.seed)
+        self.biases = dict(biases or {})
         self.scene = lidar.default_scene(self.seed)
         self.cameras = {s: CameraRenderer(*robot.camera_matrix(s), self.pattern, seed=self.seed + i,
                                           supersample=supersample)
                         for i, s in enumerate(robot.CAMERAS)}
 
+    def true_joints(self, joints):
+        """Where the joints really are when their encoders say ``joints`` ({name: position})."""
+        return {name: q + self.biases.get(name, 0.0) for name, q in joints.items()}
+
     def sensor_pose(self, sensor, joints, true=True):
-        """``T_world_<data frame>`` (4, 4) of ``sensor`` (true or nominal description)."""
-        return robot.sensor_pose(self.true if true else self.nominal, sensor, joints)
+        """``T_world_<data frame>`` (4, 4) of ``sensor`` (true description at the true joint positions,
+        or the nominal one at ``joints``)."""
+        if true:
+            return robot.sensor_pose(self.true, sensor, self.true_joints(joints))
+        return robot.sensor_pose(self.nominal, sensor, joints)
 
     def T_cam_pattern(self, sensor, joints, T_world_pattern):
         """True pose (4, 4) of the pattern in camera ``sensor``'s optical frame."""

@@ -2,7 +2,7 @@
 import numpy as np
 
 from ..dataset import collection_key
-from ..geometry import rotation_angle, trans_quat_from_matrix
+from ..geometry import rotation_angle, trans_quat_from_matrix, xyz_rpy_from_matrix
 from . import robot
 
 __all__ = ["pose_json", "ground_truth"]
@@ -15,8 +15,20 @@ def pose_json(T):
             "matrix": [[float(v) for v in row] for row in T]}
 
 
-def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise):
-    """The ``ground_truth.json`` content: true atomic transforms, offsets, true pattern poses."""
+def _joints(sim):
+    """Every moving joint's true origin (``xyz``, ``rpy``) and position bias."""
+    out = {}
+    for name in sim.true.moving_joints():
+        xyz, rpy = xyz_rpy_from_matrix(sim.true.joints[name].origin)
+        out[name] = {"origin": {"xyz": [float(v) for v in xyz], "rpy": [float(v) for v in rpy]},
+                     "position_bias": float(sim.biases.get(name, 0.0))}
+    return out
+
+
+def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise, additional=None):
+    """The ``ground_truth.json`` content: true atomic transforms, offsets, true pattern poses, every
+    moving joint's true origin and position bias, and the additional transforms ``additional``
+    ({name: joint}) true poses."""
     sensors = {}
     offsets = robot.atomic_offsets(seed)
     for s, joint in robot.ATOMIC_JOINTS.items():
@@ -30,4 +42,8 @@ def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise
             "pixel_intensity_noise": pixel_noise, "pattern": "pattern_1", "pattern_type": sim.pattern.type,
             "true_urdf": "true.urdf", "nominal_urdf": "nominal.urdf", "sensors": sensors,
             "collections": {collection_key(i): {"kind": st.kind, "T_world_pattern": pose_json(st.T_world_pattern)}
-                            for i, st in enumerate(stops)}}
+                            for i, st in enumerate(stops)},
+            "joints": _joints(sim),
+            "additional_tfs": {name: {"joint": j, "true": pose_json(sim.true.joints[j].origin),
+                                      "nominal": pose_json(sim.nominal.joints[j].origin)}
+                               for name, j in (additional or {}).items()}}

@@ -10,8 +10,10 @@ from ..config import resolve_path
 from ..dataset import save_dataset
 from ..errors import CalibrationError, DatasetError, UrdfError
 from ..fileio import atomic_write_text
-from ..geometry import Robot, expand_xacro, matrix_from_trans_quat, trans_quat_from_matrix, update_joint_origins_text
+from ..geometry import (Robot, expand_xacro, matrix_from_trans_quat, trans_quat_from_matrix, update_joint_origins_text,
+                        xyz_rpy_from_matrix)
 from . import camera as cam
+from .joints import PARAMS
 
 
 def description_candidates(dataset, base_dir=None):
@@ -42,16 +44,40 @@ def description_path(dataset, base_dir=None):
     return next((p for p in description_candidates(dataset, base_dir) if os.path.isfile(p)), None)
 
 
-def calibrated_origins(robot, sensors, state):
-    """{joint name: new origin (4, 4)} for every calibrated sensor's atomic joint."""
-    out = {}
-    for s in sensors:
+def calibrated_origins(robot, problem, state):
+    """``({joint name: new origin (4, 4)}, notes)`` for every calibrated sensor's atomic joint,
+    additional transform and joint origin. A calibrated additional transform that is no joint of
+    the description is left out (a note says so).
+
+    Raises
+    ------
+    CalibrationError
+        A sensor's atomic joint (or an additional transform's) is not ``fixed``.
+    """
+    out, notes = {}, []
+    for s in problem.sensors:
+        if s.anchored:
+            continue
         j = robot.joint_between(s.cal_parent, s.cal_child)
         if j.type != "fixed":
             raise CalibrationError(f"joint '{j.name}' ({s.cal_parent} -> {s.cal_child}) of sensor '{s.name}' is "
                                    f"{j.type}; only fixed atomic joints can be written")
         out[j.name] = state.A[s.name]
-    return out
+    for name, tf in problem.tfs.items():
+        try:
+            j = robot.joint_between(tf.parent, tf.child)
+        except UrdfError:
+            notes.append(f"additional transform '{name}' ({tf.parent} -> {tf.child}) is no joint of the description: "
+                         "-ox leaves it out (its calibrated value is in the results' additional_tfs)")
+            continue
+        if j.type != "fixed":
+            raise CalibrationError(f"joint '{j.name}' of additional transform '{name}' is {j.type}; only fixed joints "
+                                   "can be written for an additional transform")
+        out[j.name] = state.T[name]
+    for name, jm in problem.joints.items():
+        if any(i < 6 for i in jm.calibrated):  # a position bias has no place in a URDF: the results hold it
+            out[name] = jm.origin(state.J[name])
+    return out, notes
 
 
 def write_urdf(dataset, problem, state, out_path, base_dir=None):
@@ -63,7 +89,8 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
 
     Returns
     -------
-    str : "edited" or "expanded", how it was produced.
+    (str, list of str)
+        ``"edited"`` or ``"expanded"``, how it was produced; notes (what was left out).
 
     Raises
     ------
@@ -78,8 +105,7 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
                                "does not resolve to a readable file"
                                + (f" (tried {', '.join(tried)})" if tried else ""))
     robot = Robot.from_file(path)
-    sensors = [s for s in problem.sensors if not s.anchored]
-    origins = calibrated_origins(robot, sensors, state)
+    origins, notes = calibrated_origins(robot, problem, state)
     with open(path, encoding="utf-8") as f:
         text = f.read()
     try:
@@ -91,29 +117,43 @@ def write_urdf(dataset, problem, state, out_path, base_dir=None):
         atomic_write_text(out_path, new)
     except OSError as exc:
         raise CalibrationError(f"-ox: cannot write '{out_path}': {exc}") from exc
-    return how
+    return how, notes
+
+
+def _set_tf(col, key, parent, child, T):
+    t, q = trans_quat_from_matrix(T)
+    tf = col.setdefault("transforms", {}).setdefault(key, {"parent": parent, "child": child})
+    tf["trans"], tf["quat"] = t.tolist(), q.tolist()
 
 
 def optimised_dataset(dataset, problem, state):
-    """Deep copy of ``dataset`` with the optimised atomic transforms (every collection), pattern
-    poses (selected collections, key ``<parent_link>-<link>``) and, if optimised, intrinsics."""
+    """Deep copy of ``dataset`` with the optimised atomic and additional transforms (every
+    collection), calibrated joints (their transforms at each collection's position, and the
+    joint records' ``origin_*`` / ``position_bias``), pattern poses (selected collections, key
+    ``<parent_link>-<link>``) and, if optimised, intrinsics."""
     out = copy.deepcopy(dataset)
+    cols = out["collections"]
     for s in problem.sensors:
-        t, q = trans_quat_from_matrix(state.A[s.name])
-        for col in out["collections"].values():
-            tf = col.setdefault("transforms", {}).setdefault(s.atomic_key,
-                                                             {"parent": s.cal_parent, "child": s.cal_child})
-            tf["trans"], tf["quat"] = t.tolist(), q.tolist()
+        for col in cols.values():
+            _set_tf(col, s.atomic_key, s.cal_parent, s.cal_child, state.A[s.name])
         if s.name in problem.layout.intr:
             out["sensors"][s.name]["camera_info"] = cam.apply_to_camera_info(
                 out["sensors"][s.name]["camera_info"], s.model, state.K[s.name])
-    pcfg = out["calibration_config"]["calibration_patterns"][problem.pattern_name]
-    parent, link = pcfg.get("parent_link") or problem.world_link, pcfg.get("link") or problem.pattern_name
-    for i, c in enumerate(problem.collections):
-        B = state.B[0 if problem.pattern_fixed else i]
-        t, q = trans_quat_from_matrix(B)
-        out["collections"][c]["transforms"][f"{parent}-{link}"] = {"trans": t.tolist(), "quat": q.tolist(),
-                                                                    "parent": parent, "child": link}
+    for name, tf in problem.tfs.items():
+        for col in cols.values():
+            _set_tf(col, tf.key, tf.parent, tf.child, state.T[name])
+    for name, jm in problem.joints.items():
+        p = state.J[name]
+        for col in cols.values():
+            rec = (col.get("joints") or {}).get(name)
+            if not isinstance(rec, dict) or not isinstance(rec.get("position"), (int, float)):
+                continue  # a collection not used (no position): its transforms stay as recorded
+            _set_tf(col, jm.key, jm.parent, jm.child, jm.transform(p, [rec["position"]])[0])
+            rec.update({k: float(v) for k, v in zip(PARAMS, p)})
+    for k, pat in enumerate(problem.patterns):
+        for v in np.flatnonzero(problem.view_pattern == k):
+            c = problem.collections[int(problem.view_collection[v])]
+            _set_tf(cols[c], pat.key, pat.parent, pat.link, state.B[v])
     return out
 
 
@@ -187,5 +227,48 @@ def load_truth(path, dataset):
         try:
             out[name] = robot.joint_between(sd["calibration_parent"], sd["calibration_child"]).origin
         except (UrdfError, KeyError):
+            continue
+    return out
+
+
+def _origin_params(origin):
+    xyz, rpy = origin.get("xyz"), origin.get("rpy")
+    return dict(zip(PARAMS[:6], [float(v) for v in list(xyz) + list(rpy)])) if xyz is not None and rpy is not None else {}
+
+
+def load_truth_params(path, dataset):
+    """The truth of the calibrated joints and additional transforms, for error reports.
+
+    Returns ``{"joints": {joint: {param: true value}}, "additional_tfs": {name: T (4, 4)}}``: from
+    a ground_truth.json's ``joints`` (``{joint: {"origin": {"xyz", "rpy"}} | {"origin_x": ...},
+    "position_bias"}``) and ``additional_tfs`` (``{name: {"trans", "quat"} | {"true": {...}}}``) sections,
+    or from a true URDF / xacro (joint origins and the additional transforms' joints; no
+    position biases). Names the config does not calibrate are left out.
+    """
+    cfg = dataset.get("calibration_config") or {}
+    jconf, tconf = cfg.get("joints") or {}, cfg.get("additional_tfs") or {}
+    out = {"joints": {}, "additional_tfs": {}}
+    if path.endswith(".json"):
+        with open(path, encoding="utf-8") as f:
+            gt = json.load(f)
+        for name, v in (gt.get("joints") or {}).items():
+            if name in jconf and isinstance(v, dict):
+                vals = _origin_params(v.get("origin") or {})
+                vals.update({k: float(v[k]) for k in PARAMS if isinstance(v.get(k), (int, float))})
+                out["joints"][name] = vals
+        for name, v in (gt.get("additional_tfs") or {}).items():
+            v = (v.get("true") or v) if isinstance(v, dict) else {}
+            if name in tconf and "trans" in v and "quat" in v:
+                out["additional_tfs"][name] = matrix_from_trans_quat(v["trans"], v["quat"])
+        return out
+    robot = Robot.from_file(path)
+    for name in jconf:
+        if name in robot.joints:
+            xyz, rpy = xyz_rpy_from_matrix(robot.joints[name].origin)
+            out["joints"][name] = dict(zip(PARAMS[:6], [float(v) for v in list(xyz) + list(rpy)]))
+    for name, t in tconf.items():
+        try:
+            out["additional_tfs"][name] = robot.joint_between(t.get("parent_link"), t.get("child_link")).origin
+        except UrdfError:
             continue
     return out

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..geometry import invert, matrix_from_rotvec, perturb
 from . import camera as cam
-from .residuals import State
+from .state import State
 
 
 def pnp(X, uv, model, vec):
@@ -51,55 +51,78 @@ def plane_pose(points, pattern):
 
 
 def initial_atomic(problem, seed=None):
-    """{sensor: A (4, 4)}: the dataset's, perturbed by ``options.noisy_initial_guess`` if set."""
+    """{sensor: A (4, 4)} and {additional transform: (4, 4)}: the dataset's, perturbed by
+    ``options.noisy_initial_guess`` if set (every non-anchored sensor, then every additional
+    transform, in order, so one's noise does not depend on the others)."""
     t, r = problem.options.noisy_initial_guess or (0.0, 0.0)
     rng = np.random.default_rng(seed)
     A = {}
-    for s in problem.sensors:  # draw for every sensor in order, so a sensor's noise does not depend on others
+    for s in problem.sensors:
         P = perturb(s.A0, float(t), float(r), rng)
         A[s.name] = s.A0.copy() if s.anchored or (t == 0 and r == 0) else P
-    return A
+    T = {}
+    for name, tf in problem.tfs.items():
+        P = perturb(tf.initial, float(t), float(r), rng)
+        T[name] = tf.initial.copy() if (t == 0 and r == 0) else P
+    return A, T
 
 
-def _pattern_in_world(problem, s, A, K, c):
-    """T_world_pattern in collection index ``c`` as seen by sensor ``s``, or None."""
-    rows = s.ci == c
+def _pattern_in_world(problem, s, Tws, K, v):
+    """T_world_pattern in view ``v`` as seen by sensor ``s`` (``Tws`` its poses per collection), or None."""
+    rows = s.ci == v
     if not rows.any():
         return None
-    Tws = s.P[c] @ A[s.name] @ s.Q[c]
+    pattern = problem.patterns[int(problem.view_pattern[v])].pattern
     if s.is_camera:
         T = pnp(s.X[rows], s.uv[rows], s.model, K.get(s.name, s.intrinsics))
     else:
         board = s.points[rows & ~s.is_limit]
-        T = plane_pose(board, problem.pattern) if len(board) >= 3 else None
-    return None if T is None else Tws @ T
+        T = plane_pose(board, pattern) if len(board) >= 3 else None
+    return None if T is None else Tws[problem.view_collection[v]] @ T
 
 
-def pattern_pose(problem, A, K, c):
-    """T_parent_pattern (4, 4) of collection index ``c`` from the best sensor that sees it (cameras
-    first, most corners first) at the atomic transforms ``A``, or None."""
+def pattern_pose(problem, state, v, poses=None):
+    """T_parent_pattern (4, 4) of view ``v`` from the best sensor that sees it (cameras first, most
+    corners first) at ``state``'s sensor poses, or None. ``poses`` ({sensor: (C, 4, 4)}) saves
+    evaluating the chains again."""
+    poses = poses or {s.name: s.chain.evaluate(state, problem) for s in problem.sensors}
     order = sorted(problem.sensors, key=lambda s: (not s.is_camera, not s.anchored))
-    cands = [(int(np.sum(s.ci == c)), s) for s in order if np.any(s.ci == c)]
+    cands = [(int(np.sum(s.ci == v)), s) for s in order if np.any(s.ci == v)]
     cams = [x for x in cands if x[1].is_camera]
     ranked = sorted(cams, key=lambda x: -x[0]) + [x for x in cands if not x[1].is_camera]
+    k, c = int(problem.view_pattern[v]), int(problem.view_collection[v])
     for _, s in ranked:
-        Twp = _pattern_in_world(problem, s, A, K, c)
+        Twp = _pattern_in_world(problem, s, poses[s.name], state.K, v)
         if Twp is not None:
-            return invert(problem.W[c]) @ Twp
+            return invert(problem.patterns[k].chain.evaluate(state, problem)[c]) @ Twp
     return None
 
 
 def initial_state(problem, A=None):
-    """State for the solver: atomic transforms ``A`` (default: :func:`initial_atomic`), intrinsics
-    from the dataset, pattern poses from the best sensor of each collection (:func:`pattern_pose`)."""
-    A = A if A is not None else initial_atomic(problem, problem.options.seed)
+    """State for the solver: atomic and additional transforms (default: :func:`initial_atomic`),
+    intrinsics and joint parameters from the dataset, pattern poses from the best sensor of each
+    view (:func:`pattern_pose`; a fixed pattern: its first view that has one; an anchored pattern:
+    its recorded pose)."""
+    A, T = (A, {n: tf.initial.copy() for n, tf in problem.tfs.items()}) if A is not None else \
+        initial_atomic(problem, problem.options.seed)
     K = {s.name: s.intrinsics.copy() for s in problem.sensors if s.is_camera}
-    C = len(problem.collections)
-    B = np.tile(np.eye(4), (C, 1, 1))
-    for c in range(C):
-        T = pattern_pose(problem, A, K, c)
-        if T is not None:
-            B[c] = T
-    if problem.pattern_fixed:
-        B = B[:1]
-    return State(A, B, K)
+    J = {name: jm.initial.copy() for name, jm in problem.joints.items()}
+    V = len(problem.views)
+    state = State(A, np.tile(np.eye(4), (V, 1, 1)), K, T, J)
+    poses = {s.name: s.chain.evaluate(state, problem) for s in problem.sensors}
+    for k, p in enumerate(problem.patterns):
+        views = np.flatnonzero(problem.view_pattern == k)
+        if p.anchored:
+            state.B[views] = p.recorded[problem.view_collection[views]]
+            continue
+        found = None
+        for v in views:
+            est = pattern_pose(problem, state, v, poses)
+            if est is not None:
+                state.B[v] = est
+                found = est if found is None else found
+                if p.fixed:
+                    break
+        if p.fixed and found is not None:
+            state.B[views] = found
+    return state

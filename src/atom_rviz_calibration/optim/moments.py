@@ -1,6 +1,6 @@
-"""Point-to-plane residuals of LiDAR board points summarised by per-collection point moments.
+"""Point-to-plane residuals of LiDAR board points summarised by per-view point moments.
 
-Within one collection every board point ``q`` (calibration_child frame, fixed) gives the residual
+Within one view (collection x pattern) every board point ``q`` (data frame, fixed) gives the residual
 ``r = n . q + c`` and Jacobian rows that are *linear* in ``[q - q_mean; 1]``. So the sums the
 normal equations need (``sum J^T J``, ``sum J^T r``, ``sum r^2``) follow exactly from the 4x4
 central second-moment matrix of the points, computed once: the cost of a Gauss-Newton iteration
@@ -14,7 +14,7 @@ import numpy as np
 
 @dataclass
 class MomentBlock:
-    """Plane residuals of one sensor, per collection ``ci`` (Cs,):
+    """Plane residuals of one sensor, per view ``ci`` (Cs,):
 
     ``Lg`` (Cs, kg, 4), ``Ll`` (Cs, 6, 4) or None, ``g`` (Cs, 4): rows ``J = L @ h`` and ``r = g . h``
     with ``h = [q - q_mean; 1]``; ``mom`` (Cs, 4, 4) = ``sum h h^T``; ``n`` (Cs,) point counts."""
@@ -28,14 +28,14 @@ class MomentBlock:
     Ll: np.ndarray = None
 
     def sum_sq(self):
-        """sum of r^2, per collection (Cs,)."""
+        """sum of r^2, per view (Cs,)."""
         return np.einsum("ci,cij,cj->c", self.g, self.mom, self.g)
 
 
 def plane_moments(ci, q):
-    """Per-collection (collections (Cs,), means (Cs, 3), central moments (Cs, 4, 4), counts (Cs,)).
+    """Per-view (views (Cs,), means (Cs, 3), central moments (Cs, 4, 4), counts (Cs,)).
 
-    ``ci`` sorted (n,), ``q`` (n, 3) board points in the calibration_child frame, metres.
+    ``ci`` sorted (n,) view indices, ``q`` (n, 3) board points in the data frame, metres.
     """
     if len(ci) == 0:
         return np.zeros(0, int), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros(0)
@@ -51,8 +51,8 @@ def plane_moments(ci, q):
 
 
 def reweight(s, G, enabled=True, min_cos=0.25):
-    """Set the plane rows' weights ``1 / cos(incidence)^2`` at the pattern poses ``G`` (C, 4, 4)
-    (calibration_child -> pattern) and recompute the weighted moments.
+    """Set the plane rows' weights ``1 / cos(incidence)^2`` at the pattern poses ``G`` (V, 4, 4)
+    (data frame -> pattern, per view) and recompute the weighted moments.
 
     Range noise acts along the beam, so a board point's distance to the plane has the standard
     deviation ``sigma * cos(incidence)``; dividing by it makes the plane residual a range error
@@ -60,7 +60,7 @@ def reweight(s, G, enabled=True, min_cos=0.25):
     """
     rows = s.plane_rows
     if enabled:
-        nrm = G[s.ci[rows], 2, :3]                        # board normal in the calibration_child frame
+        nrm = G[s.ci[rows], 2, :3]                        # board normal in the data frame
         cos = np.abs(np.einsum("ni,ni->n", s.ray[rows], nrm))
         w = 1.0 / np.maximum(cos, min_cos) ** 2
     else:
@@ -80,12 +80,15 @@ def _skew_batch(v):
     return K - np.swapaxes(K, -1, -2)
 
 
-def moment_block(problem, s, G, jac):
-    """MomentBlock of sensor ``s`` given ``G`` (C, 4, 4) = calibration_child -> pattern."""
+def moment_block(problem, s, state, G, jac, maps=None):
+    """MomentBlock of sensor ``s`` given ``G`` (V, 4, 4) = data frame -> pattern per view.
+
+    Rows are those of a right twist of the sensor's pose (``La``) and of the pattern's pose
+    (``Lp``), carried to the global columns by ``maps`` (see :mod:`.residuals`)."""
     ci, qm = s.mom_ci, s.mom_mean
     Gc = G[ci]
     R, t = Gc[:, :3, :3], Gc[:, :3, 3]
-    nrm = R[:, 2, :]                                   # board normal, in the calibration_child frame
+    nrm = R[:, 2, :]                                   # board normal, in the data frame
     Xm = np.einsum("cij,cj->ci", R, qm) + t            # mean point in the pattern frame
     g = np.column_stack([nrm, Xm[:, 2]]) / s.sigma
     blk = MomentBlock(s, ci, g, s.mom, s.mom_n)
@@ -94,26 +97,19 @@ def moment_block(problem, s, G, jac):
     C = len(ci)
     e3 = np.zeros((C, 3))
     e3[:, 2] = 1.0
-    parts, cols = [], []
-    if not s.anchored:
-        La = np.zeros((C, 6, 4))
-        La[:, :3, :3] = -_skew_batch(nrm)
-        La[:, :3, 3] = -np.cross(nrm, qm)
-        La[:, 3:, 3] = nrm
-        parts.append(La)
-        cols.append(problem.layout.atomic[s.name])
-    Lp = np.zeros((C, 6, 4))
-    E = _skew_batch(e3)
-    Lp[:, :3, :3] = E @ R
-    Lp[:, :3, 3] = np.cross(e3, Xm)
-    Lp[:, 3:, 3] = -e3
-    if problem.pattern_fixed:
-        parts.append(Lp)
-        cols.append(problem.layout.pattern)
-    else:
-        blk.Ll = Lp / s.sigma
-    blk.Lg = np.concatenate(parts, axis=1) / s.sigma if parts else np.zeros((C, 0, 4))
-    blk.gcols = np.concatenate(cols) if cols else np.zeros(0, int)
+    L12 = np.zeros((C, 12, 4))
+    L12[:, :3, :3] = -_skew_batch(nrm)
+    L12[:, :3, 3] = -np.cross(nrm, qm)
+    L12[:, 3:6, 3] = nrm
+    L12[:, 6:9, :3] = _skew_batch(e3) @ R
+    L12[:, 6:9, 3] = np.cross(e3, Xm)
+    L12[:, 9:, 3] = -e3
+    L12 /= s.sigma
+    D, gcols = maps.for_sensor(problem, s, state)
+    blk.Lg = np.einsum("cku,ckj->cuj", D[ci], L12)
+    blk.gcols = gcols.astype(int)
+    if maps.local is not None:
+        blk.Ll = L12[:, 6:] * maps.local[ci][:, None, None]
     return blk
 
 

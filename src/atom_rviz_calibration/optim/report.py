@@ -11,7 +11,8 @@ Schema (keys the panel relies on)::
                         "error_rotation_deg", "transform": {"parent", "child", "trans", "quat"}}},
      "collections": {"000": {sensor: rms}}, "outliers": [...], "rejected": [...],
      "rejection": {"enabled", "threshold_sigma", "rounds"}, "noise_estimation",
-     "outputs": {"urdf", "json", "errors"}}
+     "outputs": {"urdf", "json", "errors"}, "anchored_sensors": [...],
+     "joints": {...}, "additional_tfs": {...}, "patterns": {...}}   (see report_params)
 """
 import os
 
@@ -20,10 +21,11 @@ import numpy as np
 from ..fileio import atomic_write_text
 from ..geometry import trans_quat_from_matrix, transform_error
 from . import verdict as vd
+from .report_params import joint_results, params_table, pattern_results, table, tf_results  # noqa: F401
 from .residuals import units
 
 __all__ = ["per_collection", "results_dict", "failure_dict", "sensor_table", "collection_table", "table",
-           "results_table", "verdict_lines", "write_report", "ACCURACY_BARS", "EXIT_CODES", "RMS_NOTE"]
+           "results_table", "verdict_lines", "write_report", "ACCURACY_BARS", "EXIT_CODES", "RMS_NOTE", "params_table"]
 
 #: Accuracy bars (translation mm, rotation deg) a calibrated sensor is checked against.
 ACCURACY_BARS = {"rgb": (2.0, 0.1), "depth": (5.0, 0.2), "lidar3d": (5.0, 0.2), "lidar2d": (5.0, 0.2)}
@@ -50,16 +52,24 @@ def per_collection(problem, blocks, robust=None):
     """{collection: {sensor: RMS in the sensor's units}} and the outlier list: detections whose
     normalised RMS exceeds 3 (against ``robust`` {sensor: sigma} when given, else the sigma the
     residuals were divided by), worst first."""
-    table = {c: {} for c in problem.collections}
-    dets = vd.detections(problem, blocks)
-    for d in dets:
-        table[d["collection"]][d["sensor"]] = d["rms"]
-    table = {c: {s.name: table[c][s.name] for s in problem.sensors if s.name in table[c]} for c in table}
-    judged = vd.detections(problem, blocks, robust) if robust else dets
+    acc = {}
+    for b in blocks:  # over every pattern the sensor saw in the collection
+        if not len(b.r):
+            continue
+        u = units(b)
+        cols = problem.view_collection[b.ci]
+        ss = np.bincount(cols, weights=u * u, minlength=len(problem.collections))
+        nn = np.bincount(cols, minlength=len(problem.collections))
+        for c in np.flatnonzero(nn):
+            acc[(int(c), b.sensor.name)] = float(np.sqrt(ss[c] / nn[c]))
+    table = {c: {s.name: acc[(i, s.name)] for s in problem.sensors if (i, s.name) in acc}
+             for i, c in enumerate(problem.collections)}
+    judged = vd.detections(problem, blocks, robust)
     return table, [d for d in judged if d["normalised_rms"] > vd.SUSPECT]
 
 
-def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extra=None, outcome=None):
+def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extra=None, outcome=None, cov=None,
+                 truth_params=None):
     """The results JSON as a dict.
 
     Parameters
@@ -70,6 +80,10 @@ def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extr
     truth : {sensor: T_true (4, 4)} or None
     outcome : rounds.Outcome or None
         The verdict, rejections and noise estimates (None: the plain solver's status).
+    cov : ndarray (G, G) or None
+        The covariance of the global parameters (the joints', additional transforms' and fixed
+        patterns' sigmas come from it).
+    truth_params : {"joints": {joint: {param: value}}, "additional_tfs": {name: (4, 4)}} or None
     """
     noise = outcome.noise if outcome else {}
     counts = outcome.counts if outcome else {}
@@ -112,10 +126,10 @@ def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extr
         for o in outliers:
             o["gross"] = bool(o["normalised_rms"] > threshold)
     else:  # the verdict's gross detections (the robust check may have found them)
-        gross = {(d["collection"], d["sensor"]): d for d in outcome.gross}
+        gross = {(vd.view_of(d), d["sensor"]): d for d in outcome.gross}
         for o in outliers:
-            o["gross"] = (o["collection"], o["sensor"]) in gross
-        seen = {(o["collection"], o["sensor"]) for o in outliers}
+            o["gross"] = (vd.view_of(o), o["sensor"]) in gross
+        seen = {(vd.view_of(o), o["sensor"]) for o in outliers}
         outliers += [dict(d, gross=True) for k, d in gross.items() if k not in seen]
         outliers.sort(key=lambda o: (not o["gross"], -o["normalised_rms"]))
     verdict = outcome.verdict if outcome else result.status
@@ -129,6 +143,11 @@ def results_dict(problem, result, blocks, sigmas, truth=None, outputs=None, extr
                          "rounds": outcome.rounds if outcome else 0},
            "rejected": [dict(d) for d in (outcome.rejected if outcome else [])],
            "noise_estimation": "estimated" if problem.options.estimate_noise else "configured"}
+    tp = truth_params or {}
+    out.update(anchored_sensors=list(problem.anchored),
+               joints=joint_results(problem, result.state, cov, tp.get("joints")),
+               additional_tfs=tf_results(problem, result.state, cov, tp.get("additional_tfs")),
+               patterns=pattern_results(problem, result.state, cov))
     if counts:
         out["detections_at_start"] = dict(counts)
     out["outputs"].update(outputs or {})
@@ -173,13 +192,6 @@ def collection_table(res):
     return table(rows)
 
 
-def table(rows):
-    w = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
-    lines.insert(1, "  ".join("-" * x for x in w))
-    return "\n".join(lines)
-
-
 def _f(v, fmt):
     return "-" if v is None else format(v, fmt)
 
@@ -212,10 +224,13 @@ def verdict_lines(results):
 
 
 def write_report(path, results, dataset, wall_time):
-    """Write a Markdown report of one calibration run atomically; print its table; return ``path``."""
+    """Write a Markdown report of one calibration run atomically; print its tables; return ``path``."""
     rows = results_table(results)
     for r in rows:
         print(r, flush=True)
+    params = params_table(results)
+    if params:
+        print(params, flush=True)
     n_coll = len(dataset.get("collections", {}))
     extra = verdict_lines(results)
     text = "\n".join([
@@ -226,5 +241,7 @@ def write_report(path, results, dataset, wall_time):
         f"- calibrated URDF: {results.get('outputs', {}).get('urdf')}",
         *[f"- {x}" for x in extra], "",
         "Accuracy bars: cameras 2 mm / 0.1°, LiDARs 5 mm / 0.2°. " + RMS_NOTE + ".", "",
-        "```", *rows, "```", ""])
+        "```", *rows, "```", ""]
+        + (["Joints and additional transforms (value, sigma and error in mm / deg):", "", "```", params, "```", ""]
+           if params else []))
     return atomic_write_text(os.path.abspath(path), text)

@@ -168,17 +168,20 @@ def _try(run, state, drop, robust, live):
     """Solve the problem without ``drop`` from ``state``: (problem, SolveResult), or None if that
     leaves it unobservable."""
     problem = run.problem
-    new, kept = without(problem, [(d["collection"], d["sensor"]) for d in drop],
+    new, kept = without(problem, [(d["collection"], d.get("pattern"), d["sensor"]) for d in drop],
                         reason="every detection rejected as an outlier")
     if problem.options.estimate_noise:
         _set_sigmas(new, robust)
-    state = sliced_state(state, kept, problem.pattern_fixed)
-    if not problem.pattern_fixed:  # the poses the dropped detections pulled: afresh from what is left
-        for c in {d["collection"] for d in drop} & set(new.collections):
-            i = new.collections.index(c)
-            T = pattern_pose(new, state.A, state.K, i)
+    state = sliced_state(state, kept)
+    for d in drop:  # the per-view poses the dropped detections pulled: afresh from what is left
+        try:
+            v = new.view_index(d["collection"], d.get("pattern"))
+        except (KeyError, ValueError):
+            continue
+        if new.patterns[int(new.view_pattern[v])].per_view:
+            T = pattern_pose(new, state, v)
             if T is not None:
-                state.B[i] = T
+                state.B[v] = T
     try:
         res = run.solve(state, f"rejection: without {vd.rejected_text(drop)}", problem=new, live=live)
     except UnobservableError:

@@ -43,6 +43,12 @@ class SolveResult:
     blocks: list = None      # residual blocks with Jacobians at ``state`` (the sigmas of the solve)
 
 
+def vd_label(problem, v):
+    """``007`` (``007 board_2`` with several patterns): a view, for messages."""
+    lab = problem.view_label(v)
+    return lab["collection"] + (f" {lab['pattern']}" if "pattern" in lab else "")
+
+
 def sensor_rms(problem, blocks):
     """{sensor: RMS residual in the sensor's units (px or m)}."""
     sigma = {s.name: s.sigma for s in problem.sensors}
@@ -154,7 +160,7 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
         check_observability(problem, ne)
     if lay.n_local:
         rank = normal.reduced(ne, 0.0)[3]
-        weak = [problem.collections[i] for i in np.flatnonzero(rank < 6)]
+        weak = [vd_label(problem, v) for v in np.flatnonzero((rank < 6) & lay.local_views)]
         if weak:  # harmless for the sensors (marginalised exactly), but say so
             warnings.append(f"pattern pose not fully observed in collections {', '.join(weak[:10])}"
                             f"{' ...' if len(weak) > 10 else ''} (e.g. seen by a 2D LiDAR only)")

@@ -31,8 +31,9 @@ def detections(problem, point_blocks, robust=None):
     Returns
     -------
     list of dict
-        ``collection, sensor, rms`` (sensor units), ``units, normalised_rms, n_residuals,
-        n_above_3sigma``, sorted by ``normalised_rms``, largest first.
+        ``collection`` (and ``pattern`` when several patterns are used), ``sensor, rms`` (sensor
+        units), ``units, normalised_rms, n_residuals, n_above_3sigma``, sorted by
+        ``normalised_rms``, largest first.
     """
     out = []
     for b in point_blocks:
@@ -48,11 +49,15 @@ def detections(problem, point_blocks, robust=None):
         rms = np.sqrt(np.add.reduceat(u * u, starts) / n)
         big = np.add.reduceat((np.abs(r) > SUSPECT).astype(int), starts)
         for i, c in enumerate(b.ci[starts]):
-            out.append({"collection": problem.collections[int(c)], "sensor": s.name, "rms": float(rms[i]),
-                        "units": s.units, "normalised_rms": float(nrms[i]), "n_residuals": int(n[i]),
-                        "n_above_3sigma": int(big[i])})
+            out.append(dict(problem.view_label(int(c)), sensor=s.name, rms=float(rms[i]), units=s.units,
+                            normalised_rms=float(nrms[i]), n_residuals=int(n[i]), n_above_3sigma=int(big[i])))
     out.sort(key=lambda d: -d["normalised_rms"])
     return out
+
+
+def view_of(d):
+    """A detection's view: ``(collection, pattern or None)``."""
+    return d["collection"], d.get("pattern")
 
 
 def gross(dets, threshold):
@@ -66,8 +71,8 @@ def pick(bad, counts, rejected):
     Only collections whose worst gross detection is at least :data:`HALF` as bad as the worst of
     all take part (a detection that only looks bad because a worse one pulls the solution gets a
     second look after the re-solve). A collection with one gross detection gives it to ``sure``.
-    Several gross detections in one collection (they share its pattern pose, so one bad detection
-    drags the others along) are ambiguous: the worst such collection's (at most three) become the
+    Several gross detections in one view (they share its pattern pose, so one bad detection
+    drags the others along) are ambiguous: the worst such view's (at most three) become the
     ``candidates``, of which the caller drops the one whose removal explains the data best. No sensor
     loses more than :data:`MAX_FRACTION` of its ``counts`` detections, nor its last one, counting the
     ``rejected`` ones so far.
@@ -82,9 +87,9 @@ def pick(bad, counts, rejected):
         n, k = counts.get(d["sensor"], 0), lost.get(d["sensor"], 0) + extra + 1
         return k <= max(MAX_FRACTION * n, 1) and k < n
     by = {}
-    for d in bad:  # worst first, so is every collection's list
+    for d in bad:  # worst first, so is every view's list
         if d["normalised_rms"] >= HALF * bad[0]["normalised_rms"] and allowed(d):
-            by.setdefault(d["collection"], []).append(d)
+            by.setdefault(view_of(d), []).append(d)
     sure, candidates = [], []
     for ds in by.values():
         if len(ds) > 1:
@@ -115,8 +120,9 @@ def outliers_text(bad):
 
 
 def rejected_text(rejected):
-    """``007 world_camera (155σ), 012 lidar2d (6.1σ)``."""
-    return ", ".join(f"{d['collection']} {d['sensor']} ({sigmas_text(d['normalised_rms'])})" for d in rejected)
+    """``007 world_camera (155σ), 012 lidar2d (6.1σ)`` (``007 board_2 world_camera`` with several patterns)."""
+    return ", ".join(f"{d['collection']} {d['pattern'] + ' ' if d.get('pattern') else ''}{d['sensor']} "
+                     f"({sigmas_text(d['normalised_rms'])})" for d in rejected)
 
 
 def status_of(verdict, bad):
