@@ -101,7 +101,8 @@ def options_from_args(args, dataset, folder=None):
                    sensors=sensors, collections=collections, patterns=picks["pattern_selection_function"],
                    joints=picks["joint_selection_function"], joint_params=picks["joint_parameter_selection_function"],
                    additional_tfs=picks["additional_tf_selection_function"], anchor_patterns=args.anchor_patterns,
-                   anchored_sensors=anchored, description=_description(dataset, folder))
+                   anchored_sensors=anchored, description=_description(dataset, folder),
+                   depth_noise=args.depth_noise_model)
 
 
 def _write_results(path, res):

@@ -43,7 +43,7 @@ def format_report(res):
               str(p["train_n"])) for p in res["pairs"]]
     lines += [f"Reprojection, px ({len(res['test'])} test / {len(res['train'])} train collections)", table(rows),
               "RMS coord: per coordinate, sqrt(mean(dx^2, dy^2)); RMS point: per corner (camera-camera: OpenCV's "
-              "reprojection error, sqrt(mean(dx^2 + dy^2))) or per LiDAR limit point (its image distance to the "
+              "reprojection error, sqrt(mean(dx^2 + dy^2))) or per LiDAR / depth limit point (its image distance to the "
               "board outline)"]
     return "\n".join(lines)
 

@@ -13,7 +13,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 
-from ..optim import DEFAULT_SIGMA, LIDAR_RESIDUALS, LOSSES, Options
+from ..optim import DEFAULT_SIGMA, DEPTH_NOISE, LIDAR_RESIDUALS, LOSSES, Options
 
 __all__ = ["Value", "Flag", "GROUPS", "FLAGS", "UNSUPPORTED", "FlagParser", "build_parser",
            "describe_flags", "flag_by_dest", "check_relations", "parse_args"]
@@ -216,6 +216,10 @@ FLAGS = (
       "each sensor's estimate starts (kept as given with -fns).",
       (_number("M", "float", "m", DEFAULT_SIGMA["lidar3d"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["lidar3d"]),
+    F("-dnm", "--depth_noise_model", "noise", "Depth cameras' noise: 'quadratic' grows with the square of the "
+      "depth (as structured-light and time-of-flight cameras; the estimated sigma is then the noise on the optical "
+      "axis at 1 m), 'constant' is the same at every depth.", (_choice("MODEL", DEPTH_NOISE, "constant"),),
+      default=_DEFAULTS.depth_noise),
     F("-ox", "--output_xacro", "output", "Write the calibrated robot description (URDF / xacro) here.",
       (_path("FILE", "save", "Robot description (*.urdf *.xacro)"),)),
     F("-oj", "--output_json", "output", "Write the dataset with the optimised transforms here "

@@ -17,7 +17,7 @@ from .evaluation import camera_to_camera, evaluate_calibration, lidar_to_camera,
 from .export import load_truth, load_truth_params, optimised_dataset, write_dataset, write_urdf
 from .initial import initial_atomic, initial_state
 from .normal import LOSSES
-from .problem import DEFAULT_SIGMA, LIDAR_RESIDUALS, UNITS, Options, Problem, build_problem
+from .problem import DEFAULT_SIGMA, DEPTH_NOISE, LIDAR_RESIDUALS, UNITS, Options, Problem, build_problem
 from .report import (ACCURACY_BARS, EXIT_CODES, RMS_NOTE, collection_table, failure_dict, params_table, per_collection,
                      results_dict, results_table, sensor_table, table, verdict_lines, write_report)
 from .residuals import State, evaluate
@@ -27,7 +27,7 @@ from .solver import SolveResult, solve
 __all__ = ["CalibrationError", "UnobservableError", "covariance", "transform_sigmas", "camera_to_camera",
            "evaluate_calibration", "lidar_to_camera", "sensor_pose", "truth_errors", "load_truth", "load_truth_params",
            "optimised_dataset", "write_dataset", "write_urdf", "initial_atomic", "initial_state", "LOSSES",
-           "DEFAULT_SIGMA", "LIDAR_RESIDUALS", "UNITS", "Options", "Problem", "build_problem", "ACCURACY_BARS",
+           "DEFAULT_SIGMA", "DEPTH_NOISE", "LIDAR_RESIDUALS", "UNITS", "Options", "Problem", "build_problem", "ACCURACY_BARS",
            "EXIT_CODES", "RMS_NOTE", "collection_table", "failure_dict", "per_collection", "results_dict",
            "results_table", "params_table", "sensor_table", "table", "verdict_lines", "write_report", "State", "evaluate", "Outcome",
            "calibrate", "SolveResult", "solve"]

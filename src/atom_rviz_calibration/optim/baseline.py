@@ -14,14 +14,21 @@ from ..geometry import matrix_from_rotvec, matrix_from_rotvec_trans, rotvec_tran
 from .residuals import apply_step, evaluate, reweight, units
 
 
+def _poses(problem, state):
+    """The pattern poses the baseline estimates: one per view, or the one of a fixed pattern."""
+    return state.B[:1] if problem.pattern_fixed else state.B
+
+
 def _x_from_state(problem, state):
+    if problem.joints or problem.tfs or len(problem.patterns) > 1 or any(p.anchored for p in problem.patterns):
+        raise NotImplementedError("the ATOM-style baseline solves sensors and one pattern only")
     x = []
     for s in problem.sensors:
         if not s.anchored:
             x += list(np.concatenate(rotvec_trans_from_matrix(state.A[s.name])))
     for name in problem.layout.intr:
         x += list(state.K[name])
-    for B in state.B:
+    for B in _poses(problem, state):
         x += list(np.concatenate(rotvec_trans_from_matrix(B)))
     return np.array(x)
 
@@ -35,8 +42,9 @@ def _state_from_x(problem, x, template):
     for name, idx in problem.layout.intr.items():
         st.K[name] = x[i:i + len(idx)].copy()
         i += len(idx)
-    st.B = np.array([matrix_from_rotvec_trans(x[i + 6 * k:i + 6 * k + 3], x[i + 6 * k + 3:i + 6 * k + 6])
-                     for k in range(len(template.B))])
+    B = np.array([matrix_from_rotvec_trans(x[i + 6 * k:i + 6 * k + 3], x[i + 6 * k + 3:i + 6 * k + 6])
+                  for k in range(len(_poses(problem, template)))])
+    st.B = np.repeat(B, len(template.B), axis=0) if problem.pattern_fixed else B
     return st
 
 

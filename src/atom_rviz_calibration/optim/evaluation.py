@@ -4,9 +4,9 @@ reprojection on (held-out) collections. Pure numpy / OpenCV; never imports rospy
 - camera -> camera (px): the pattern pose is estimated from camera A's detected corners
   (solvePnP), carried into camera B through the calibrated transforms, and its corners projected
   into B and compared with B's detections of the same ids.
-- LiDAR -> camera (px): the LiDAR's limit (border) points are carried into the camera and
-  projected; each is compared with the projection of the nearest point of the board outline,
-  the outline placed by the camera's own PnP pose of the pattern.
+- LiDAR -> camera and depth -> camera (px): the LiDAR's (depth camera's) limit (border) points
+  are carried into the camera and projected; each is compared with the projection of the nearest
+  point of the board outline, the outline placed by the camera's own PnP pose of the pattern.
 """
 import numpy as np
 
@@ -140,7 +140,7 @@ def evaluate_calibration(dataset, load_data, truth=None, test_collections=None, 
     -------
     dict
         ``{"truth": {sensor: {"translation_mm", "rotation_deg"}}, "test": [...], "train": [...],
-        "pairs": [{"kind": "camera-camera"|"lidar-camera", "from", "to", "test_rms_px", "test_n",
+        "pairs": [{"kind": "camera-camera"|"lidar-camera"|"depth-camera", "from", "to", "test_rms_px", "test_n",
         "train_rms_px", "train_n", "test_rms_point_px", "train_rms_point_px"}]}``: ``*_rms_px`` per
         coordinate for camera-camera pairs, ``*_rms_point_px`` per corner (OpenCV's convention);
         lidar-camera figures are image distances per point (both keys).
@@ -159,7 +159,7 @@ def evaluate_calibration(dataset, load_data, truth=None, test_collections=None, 
             for b in Bs:
                 if a == b:
                     continue
-                row = {"kind": kind, "from": a, "to": b}
+                row = {"kind": "depth-camera" if sensors[a].get("modality") == "depth" else kind, "from": a, "to": b}
                 for split, ks in (("test", test), ("train", train)):
                     rms, n = (camera_to_camera(dataset, ks, a, b, pattern_name) if fn else
                               lidar_to_camera(dataset, ks, a, b, load_data, pattern_name)) if ks else (None, 0)

@@ -89,13 +89,14 @@ def _beam_weighting(problem, s, pr, lim, p, Xp, ray, rp, rows):
     beam = rp()
     c = np.where(np.abs(beam[:, 2]) < mc, np.copysign(mc, beam[:, 2]), beam[:, 2])
     step = np.where(lim, 0.0, pr / c)
-    return p - step[:, None] * ray, Xp - step[:, None] * beam, np.where(lim, lim_sw, 1.0 / (c * s.sigma))
+    f = s.noise_scale if rows is None else s.noise_scale[rows]
+    return p - step[:, None] * ray, Xp - step[:, None] * beam, np.where(lim, lim_sw, 1.0 / (c * s.sigma * f))
 
 
 def _scale(s, lim, rows):
     """Per-row unit factors of a LiDAR block (see :func:`.residuals.units`)."""
     f = s.limit_factor if rows is None else s.limit_factor[rows]
-    return np.where(lim, s.sigma_limit * f / s.sigma, 1.0)
+    return np.where(lim, s.sigma_limit * f / s.sigma, s.noise_scale if rows is None else s.noise_scale[rows])
 
 
 def lidar_block(problem, s, state, G, jac, maps, Block, rows=None):

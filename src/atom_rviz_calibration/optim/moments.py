@@ -32,10 +32,11 @@ class MomentBlock:
         return np.einsum("ci,cij,cj->c", self.g, self.mom, self.g)
 
 
-def plane_moments(ci, q):
-    """Per-view (views (Cs,), means (Cs, 3), central moments (Cs, 4, 4), counts (Cs,)).
+def plane_moments(ci, q, w=None):
+    """Per-view (views (Cs,), means (Cs, 3), moments (Cs, 4, 4) ``sum w h h^T``, counts (Cs,)).
 
-    ``ci`` sorted (n,) view indices, ``q`` (n, 3) board points in the data frame, metres.
+    ``ci`` sorted (n,) view indices, ``q`` (n, 3) board points in the data frame, metres, ``w``
+    (n,) their weights (default 1).
     """
     if len(ci) == 0:
         return np.zeros(0, int), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros(0)
@@ -46,13 +47,13 @@ def plane_moments(ci, q):
         qm = q[a:b].mean(axis=0)
         h = np.column_stack([q[a:b] - qm, np.ones(b - a)])
         means.append(qm)
-        moms.append(h.T @ h)
+        moms.append(h.T @ (h if w is None else h * w[a:b, None]))
     return cols, np.array(means), np.array(moms), counts.astype(float)
 
 
 def reweight(s, G, enabled=True, min_cos=0.25):
-    """Set the plane rows' weights ``1 / cos(incidence)^2`` at the pattern poses ``G`` (V, 4, 4)
-    (data frame -> pattern, per view) and recompute the weighted moments.
+    """Set the plane rows' weights ``base_w / cos(incidence)^2`` at the pattern poses ``G`` (V, 4, 4)
+    (data frame -> pattern, per view; ``enabled=False``: ``base_w``) and recompute the weighted moments.
 
     Range noise acts along the beam, so a board point's distance to the plane has the standard
     deviation ``sigma * cos(incidence)``; dividing by it makes the plane residual a range error
@@ -62,9 +63,9 @@ def reweight(s, G, enabled=True, min_cos=0.25):
     if enabled:
         nrm = G[s.ci[rows], 2, :3]                        # board normal in the data frame
         cos = np.abs(np.einsum("ni,ni->n", s.ray[rows], nrm))
-        w = 1.0 / np.maximum(cos, min_cos) ** 2
+        w = s.base_w[rows] / np.maximum(cos, min_cos) ** 2
     else:
-        w = np.ones(len(rows))
+        w = s.base_w[rows].copy()
     s.w[rows] = w
     h, ci = s.plane_h, s.ci[rows]
     if not len(ci):

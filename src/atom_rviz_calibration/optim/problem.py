@@ -20,6 +20,7 @@ from .sensors import DEFAULT_SIGMA, UNITS, build_sensor, finish_lidar, limit_off
 # LiDAR board-point residuals: "range" (error along the beam, ML for range noise, per point),
 # "plane" (point-to-plane distance, summed by moments: fastest), "plane_weighted" (/ cos, moments + IRLS)
 LIDAR_RESIDUALS = ("range", "plane", "plane_weighted")
+DEPTH_NOISE = ("quadratic", "constant")
 
 
 @dataclass
@@ -60,6 +61,9 @@ class Options:
     description : callable or None
         Returns the robot description (geometry Robot): a joint's type and axis when the dataset
         does not record them.
+    depth_noise : {"quadratic", "constant"}
+        ``-dnm``: a depth camera's noise grows with the square of the depth (its ``sigma`` is the
+        noise on the optical axis at 1 m), or is the same everywhere.
     """
     sigma: dict = field(default_factory=lambda: dict(DEFAULT_SIGMA))
     sensor_sigma: dict = field(default_factory=dict)
@@ -88,6 +92,7 @@ class Options:
     joint_params: object = None
     additional_tfs: object = None
     description: object = None
+    depth_noise: str = "quadratic"
     collections: object = None
     sensors: object = None
 
@@ -285,4 +290,4 @@ def build_problem(dataset, load_data, options=None):
 
 
 __all__ = ["Options", "Problem", "PatternInfo", "AdditionalTf", "build_problem", "finish_lidar", "limit_offsets",
-           "DEFAULT_SIGMA", "UNITS", "LIDAR_RESIDUALS", "PARAMS"]
+           "DEFAULT_SIGMA", "UNITS", "LIDAR_RESIDUALS", "DEPTH_NOISE", "PARAMS"]

@@ -48,7 +48,10 @@ class Sensor:
     mom: np.ndarray = None
     mom_n: np.ndarray = None
     ray: np.ndarray = None       # (n, 3) unit beam directions in the data frame
-    w: np.ndarray = None         # (n,) residual weights (range weighting of plane rows; 1 elsewhere)
+    w: np.ndarray = None         # (n,) plane rows' weights: base_w times the range weighting (1 elsewhere)
+    noise_scale: np.ndarray = None  # (n,) a board point's noise in units of ``sigma`` (depth: grows with range)
+    base_w: np.ndarray = None    # (n,) 1 / noise_scale^2
+    depth_noise: str = "quadratic"  # depth sensors: "quadratic" (sigma grows with depth^2) or "constant"
     plane_rows: np.ndarray = None
     plane_h: np.ndarray = None   # (n_plane, 4) [p - mean; 1] per plane point
 
@@ -126,7 +129,8 @@ def build_sensor(dataset, name, ckeys, views, use, patterns, chain, anchored, op
     if not sigma > 0:
         raise CalibrationError(f"noise sigma of sensor '{name}' must be > 0, got {sigma}")
     s = Sensor(name, modality, sigma, atomic, A0, chain, np.concatenate(ci), anchored=anchored,
-               cal_parent=sd["calibration_parent"], cal_child=sd["calibration_child"], sigma_limit=sigma)
+               cal_parent=sd["calibration_parent"], cal_child=sd["calibration_child"], sigma_limit=sigma,
+               depth_noise=options.depth_noise)
     if modality == "rgb":
         if not sd.get("camera_info"):
             raise DatasetError(f"sensors.{name}.camera_info: missing (needed to project corners)")
@@ -146,12 +150,20 @@ def finish_lidar(s):
     assert np.all(order == np.arange(len(order)))
     s.limit_rows = np.flatnonzero(s.is_limit)
     plane = ~s.is_limit
-    s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.points[plane])
+    s.noise_scale = np.ones(len(s.ci))
+    if s.modality == "depth" and getattr(s, "depth_noise", "quadratic") == "quadratic":
+        # a depth camera's depth noise grows with the square of the depth; along the pixel's ray
+        # (what the range residual measures) it is 1 / cos(angle to the optical axis) larger:
+        # sigma(point) = sigma * z * |p| / (1 m)^2, so ``sigma`` is the noise on the axis at 1 m
+        z, rng_ = np.abs(s.points[:, 2]), np.linalg.norm(s.points, axis=1)
+        s.noise_scale = np.where(plane, np.maximum(z * rng_, 1e-6), 1.0)
+    s.base_w = 1.0 / s.noise_scale ** 2
+    s.mom_ci, s.mom_mean, s.mom, s.mom_n = plane_moments(s.ci[plane], s.points[plane], s.base_w[plane])
     s.plane_rows = np.flatnonzero(plane)
     s.plane_h = np.column_stack([s.points[plane] - s.mom_mean[np.searchsorted(s.mom_ci, s.ci[plane])],
                                  np.ones(len(s.plane_rows))])
     s.ray = s.points / np.maximum(np.linalg.norm(s.points, axis=1), 1e-9)[:, None]
-    s.w = np.ones(len(s.ci))
+    s.w = s.base_w.copy()
     s.weighted = False
     s.segs = None
     # one detection's limit points count as two measurements (one per side): along an edge they

@@ -69,9 +69,27 @@ def _scan(T_sensor_pattern, pattern, elevations, az_step, noise, rng):
     return np.vstack(pts), np.concatenate(lim)
 
 
+WALL = dict(PATTERN, link="wall_board", fixed=True)
+#: the second pattern (``wall=True``): fixed on the wall, facing the tripod 3.5 m away, up and to the left
+T_WALL = transform(matrix_from_rotvec([0.0, 0.0, -0.25]) @ np.column_stack([[0, -1, 0], [0, 0, -1], [1, 0, 0]]).astype(float),
+                   [3.5, 1.2, 1.8])
+
+
+def _camera_label(T_cam_b, pattern, K, D, noise, rng, minimum=4):
+    x = pattern.corners @ T_cam_b[:3, :3].T + T_cam_b[:3, 3]
+    uv = cv2_project(x, K, D) + rng.normal(0, noise, (len(x), 2))
+    ok = (x[:, 2] > 0.1) & (uv[:, 0] >= 0) & (uv[:, 0] < 640) & (uv[:, 1] >= 0) & (uv[:, 1] < 480)
+    ids = np.flatnonzero(ok)
+    return {"detected": len(ids) >= minimum, "idxs": [{"id": int(j), "x": float(uv[j, 0]), "y": float(uv[j, 1])}
+                                                      for j in ids] if len(ids) >= minimum else []}
+
+
 def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, true_offset=(0.03, 0.05),
-                   sensors=tuple(NOMINAL), fixed_pattern=False):
+                   sensors=tuple(NOMINAL), fixed_pattern=False, wall=False):
     """Dataset dict + in-memory clouds + truth.
+
+    With ``wall`` a second pattern ``wall`` (fixed, :data:`T_WALL`) is labelled too, wherever the
+    world camera, the hand camera and the 3D LiDAR see it (its points appended to the cloud).
 
     Returns
     -------
@@ -80,7 +98,8 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
     clouds : dict {(collection, sensor): ndarray (n, 3)}
         lidar3d points (stand-ins for the .pcd side files).
     truth : dict
-        ``{"sensors": {name: T_true (4, 4)}, "pattern": [T_world_pattern (4, 4) per collection]}``.
+        ``{"sensors": {name: T_true (4, 4)}, "pattern": [T_world_pattern (4, 4) per collection]}``
+        (and ``"wall"``: T_world_wall).
     """
     rng = np.random.default_rng(seed)
     pcfg = dict(PATTERN, fixed=fixed_pattern)
@@ -111,7 +130,7 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
         T_w_ee = T_w_hopt @ invert(concat(true.get("hand_camera", np.eye(4)), transform(OPTICAL)))
         tfs = dict(base)
         tfs["base_link-ee_link"] = _tf(T_w_ee, "base_link", "ee_link")
-        data, labels = {}, {}
+        data, labels, wall_labels = {}, {}, {}
         for s in sensors:
             parent, child, nom = NOMINAL[s]
             tfs[f"{parent}-{child}"] = _tf(nom, parent, child)
@@ -119,13 +138,11 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
             stamp = {"header": {"stamp": {"secs": i, "nsecs": 0}, "frame_id": s}}
             if MODALITY[s] == "rgb":
                 tfs[f"{child}-{s}_optical"] = _tf(transform(OPTICAL), child, f"{s}_optical")
-                T_cam_b = invert(T_w_parent @ true[s] @ transform(OPTICAL)) @ B
-                x = pattern.corners @ T_cam_b[:3, :3].T + T_cam_b[:3, 3]
-                uv = cv2_project(x, K, D) + rng.normal(0, image_noise, (len(x), 2))
-                ok = (x[:, 2] > 0.1) & (uv[:, 0] >= 0) & (uv[:, 0] < 640) & (uv[:, 1] >= 0) & (uv[:, 1] < 480)
-                ids = np.flatnonzero(ok)
-                labels[s] = {"detected": len(ids) >= 4,
-                             "idxs": [{"id": int(j), "x": float(uv[j, 0]), "y": float(uv[j, 1])} for j in ids]}
+                T_w_cam = T_w_parent @ true[s] @ transform(OPTICAL)
+                lab = _camera_label(invert(T_w_cam) @ B, pattern, K, D, image_noise, rng)
+                labels[s] = dict(lab, idxs=lab["idxs"] or [])
+                if wall:
+                    wall_labels[s] = _camera_label(invert(T_w_cam) @ T_WALL, pattern, K, D, image_noise, rng, minimum=12)
                 data[s] = dict(stamp, height=480, width=640, encoding="bgr8", data_file=f"{s}_{ckey}.png")
             else:
                 T_s_b = invert(T_w_parent @ true[s]) @ B
@@ -151,8 +168,16 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
                     clouds[(ckey, s)] = np.vstack([bg, pts])
                     idx = np.arange(50, 50 + len(pts))
                     labels[s] = {"detected": len(pts) > 0, "idxs": idx.tolist(), "idxs_limit_points": idx[lim].tolist()}
+                    if wall:
+                        wp, wl = _scan(invert(T_w_parent @ true[s]) @ T_WALL, pattern, np.deg2rad(np.linspace(-15, 15, 16)),
+                                       np.deg2rad(0.2), range_noise, rng)
+                        widx = np.arange(len(clouds[(ckey, s)]), len(clouds[(ckey, s)]) + len(wp))
+                        clouds[(ckey, s)] = np.vstack([clouds[(ckey, s)], wp])
+                        wall_labels[s] = {"detected": len(wp) >= 30, "idxs": widx.tolist() if len(wp) >= 30 else [],
+                                          "idxs_limit_points": widx[wl].tolist() if len(wp) >= 30 else []}
                     data[s] = dict(stamp, height=1, width=len(pts) + 50, data_file=f"{s}_{ckey}.pcd")
-        collections[ckey] = {"data": data, "labels": {"pattern_1": labels}, "transforms": tfs, "joints": {}}
+        collections[ckey] = {"data": data, "labels": {"pattern_1": labels, **({"wall": wall_labels} if wall else {})},
+                             "transforms": tfs, "joints": {}}
     sensors_d = {}
     for s in sensors:
         parent, child, _ = NOMINAL[s]
@@ -166,10 +191,11 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
         sensors_d[s] = sensor_entry(s, MODALITY[s], frame, parent, child, f"/{s}", chain,
                                     dict(INFO) if MODALITY[s] == "rgb" else None)
     cfg = {"world_link": "world", "anchored_sensor": anchored,
-           "calibration_patterns": {"pattern_1": pcfg}, "sensors": {}}
+           "calibration_patterns": {"pattern_1": pcfg, **({"wall": dict(WALL)} if wall else {})}, "sensors": {}}
     dataset = {"_metadata": {"version": "3.0"}, "calibration_config": cfg, "sensors": sensors_d,
-               "collections": collections, "patterns": {"pattern_1": pattern.to_json()}}
-    return dataset, clouds, {"sensors": true, "pattern": poses}
+               "collections": collections,
+               "patterns": {"pattern_1": pattern.to_json(), **({"wall": pattern.to_json()} if wall else {})}}
+    return dataset, clouds, dict({"sensors": true, "pattern": poses}, **({"wall": T_WALL} if wall else {}))
 
 
 def cv2_project(points, K, D):
