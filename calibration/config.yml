@@ -48,11 +48,21 @@ sensors:
     modality: "lidar2d"
     throttle: 5
 
-# Extra transforms to store in the dataset (none for the demo).
+# Extra transforms to calibrate too, each a parent -> child transform of the description (none for
+# the demo; make_demo_dataset --scenario held calibrates the mount of a board held by the arm).
 additional_tfs: {}
 
-# Joints whose parameters are calibrated (none: the arm's encoders are trusted).
-joints: {}
+# Joints whose parameters are calibrated too: any of origin_x origin_y origin_z origin_roll
+# origin_pitch origin_yaw (m, rad) and position_bias (what the joint really is minus what its
+# encoder says). The demo arm's true lift and elbow joints are off their encoders, and its
+# wrist joint sits a few millimetres away from where the description puts it.
+joints:
+  shoulder_lift_joint:
+    params_to_calibrate: ["position_bias"]
+  elbow_joint:
+    params_to_calibrate: ["position_bias"]
+  wrist_joint:
+    params_to_calibrate: ["origin_x", "origin_z"]
 
 # The calibration board(s).
 #   link          : the pattern's frame (origin at the first inner corner, see patterns.py)

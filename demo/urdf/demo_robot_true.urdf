@@ -67,7 +67,7 @@
   <joint name="wrist_joint" type="revolute">
     <parent link="forearm_link"/>
     <child link="wrist_link"/>
-    <origin xyz="0 0 0.4" rpy="0 0 0"/>
+    <origin xyz="0.003 0 0.396" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.2" upper="2.2" effort="100" velocity="1.5"/>
   </joint>

@@ -29,6 +29,13 @@ def test_true_differs_by_exactly_the_offsets(seed):
         assert (t.parent, t.child, t.type) == (j.parent, j.child, j.type)
         if name in atomic:
             continue
+        if name in robot.JOINT_ORIGIN_ERRORS:  # the arm's origin error: exactly the stated deltas
+            (xn, rn), (xt, rt) = tf.xyz_rpy_from_matrix(j.origin), tf.xyz_rpy_from_matrix(t.origin)
+            err = robot.JOINT_ORIGIN_ERRORS[name]
+            want = [err.get(k, 0.0) for k in ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch",
+                                               "origin_yaw")]
+            np.testing.assert_allclose(np.r_[xt - xn, rt - rn], want, atol=1e-9)
+            continue
         np.testing.assert_allclose(t.origin, j.origin, atol=1e-12)
     for sensor, joint in robot.ATOMIC_JOINTS.items():
         off = robot.offset_between(nominal, true, sensor)

@@ -60,7 +60,9 @@ def test_export_edits_the_description_the_config_names(layout):
     new, old = Robot.from_file(str(out / "robot.urdf")), Robot.from_file(str(layout["urdf"]))
     moved = [j for j in new.joints.values() if (abs(j.origin - old.joints[j.name].origin) > 1e-6).any()]
     atomic = {(s["transform"]["parent"], s["transform"]["child"]) for s in res["sensors"].values()}
-    assert moved and {(j.parent, j.child) for j in moved} <= atomic
+    joints = {(j["parent"], j["child"]) for j in res["joints"].values() if any(p != "position_bias" for p in j["params"])}
+    assert joints == {("forearm_link", "wrist_link")}  # the demo config calibrates the wrist joint's origin
+    assert moved and {(j.parent, j.child) for j in moved} <= atomic | joints
 
 
 def test_a_failed_export_fails_the_run_and_still_writes_the_dataset(layout):
@@ -71,9 +73,9 @@ def test_a_failed_export_fails_the_run_and_still_writes_the_dataset(layout):
     d = load_dataset(str(path))
     del d["calibration_config"]["description_path"]
     save_dataset(d, str(path))
-    out = layout["out"]
+    out = layout["out"]  # (the joints' type and axis come from the description too: calibrate none)
     code = calibrate_cli.main(["-json", str(path), "-ox", str(out / "robot.urdf"), "-oj", str(out / "ds" / "dataset.json"),
-                               "-rf", str(out / "results.json")])
+                               "-rf", str(out / "results.json"), "-jsf", "none"])
     res = json.loads((out / "results.json").read_text())
     assert code == 1 == res["exit_code"] and res["status"] == "failed" == res["verdict"]
     assert "export failed: -ox: calibration_config.description_file ('../urdf/robot.urdf')" in res["message"]
@@ -82,3 +84,7 @@ def test_a_failed_export_fails_the_run_and_still_writes_the_dataset(layout):
     assert res["outputs"]["json"] == str(out / "ds" / "dataset.json")
     assert load_dataset(res["outputs"]["json"])["collections"]
     assert res["sensors"]  # the estimate is still reported
+    code = calibrate_cli.main(["-json", str(path), "-rf", str(out / "results.json")])
+    res = json.loads((out / "results.json").read_text())
+    assert code == 2 and "calibration_config.joints.shoulder_lift_joint: the joint's type and axis are not in the " \
+                         "dataset, and the robot description cannot be read" in res["message"]

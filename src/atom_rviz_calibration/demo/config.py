@@ -11,7 +11,7 @@ from ..config import PATTERN_TYPES
 from ..config.paths import find_package
 from ..errors import AtomError
 from ..geometry import Pattern
-from .robot import SENSOR_FRAMES
+from .robot import ARM_JOINTS, JOINT_BIASES, JOINT_ORIGIN_ERRORS, SENSOR_FRAMES
 
 
 def _package_root():
@@ -43,6 +43,20 @@ PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pa
              "dimension": {"x": 11, "y": 8}, "size": 0.06, "inner_size": 0.045}
 
 
+def demo_joints(biases=None, origin_errors=None):
+    """``joints`` of the demo config: the parameters the true robot has wrong (default
+    ``robot.JOINT_BIASES`` and ``robot.JOINT_ORIGIN_ERRORS``), in ATOM's parameter order."""
+    biases = JOINT_BIASES if biases is None else biases
+    origin_errors = JOINT_ORIGIN_ERRORS if origin_errors is None else origin_errors
+    order = ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch", "origin_yaw", "position_bias")
+    out = {}
+    for name in ARM_JOINTS:
+        params = list(origin_errors.get(name, {})) + (["position_bias"] if name in biases else [])
+        if params:
+            out[name] = {"params_to_calibrate": [p for p in order if p in params]}
+    return out
+
+
 def demo_config(pattern_type="charuco"):
     """The normalised demo config dict; ``pattern_type`` is ``"charuco"`` or ``"chessboard"``."""
     if pattern_type not in PATTERN_TYPES:
@@ -53,7 +67,7 @@ def demo_config(pattern_type="charuco"):
                       "modality": SENSOR_MODALITY[name], "throttle": 5.0}
                for name, (link, parent, child) in SENSOR_FRAMES.items()}
     return {"description_file": "package://atom_rviz_calibration/demo/urdf/demo_robot.urdf", "bag_file": None,
-            "world_link": "world", "sensors": sensors, "additional_tfs": {}, "joints": {},
+            "world_link": "world", "sensors": sensors, "additional_tfs": {}, "joints": demo_joints(),
             "calibration_patterns": {"pattern_1": pattern}, "anchored_sensor": None,
             "max_duration_between_msgs": 0.5, "package_name": "atom_rviz_calibration", "version": 3.0}
 

@@ -9,9 +9,12 @@ Frames (fixed names, other modules code against them)::
           tripod_top -> lidar3d_base_link (lidar3d_joint, atomic) -> lidar3d (data frame)
     base_link -> lidar2d_link (lidar2d_joint, atomic; data frame)
 
-The *nominal* description is what the user believes; the *true* one differs only at the four
-atomic joints, each by ``T_true = T_nominal @ offset`` with an offset of 2-5 cm and 2-5 degrees
-drawn from a seed (:func:`atomic_offsets`). Pure Python; never imports rospy.
+The *nominal* description is what the user believes; the *true* one differs at the four atomic
+joints, each by ``T_true = T_nominal @ offset`` with an offset of 2-5 cm and 2-5 degrees drawn
+from a seed (:func:`atomic_offsets`), and at the arm: ``wrist_joint``'s origin is off by
+:data:`JOINT_ORIGIN_ERRORS`, and two joints really stand :data:`JOINT_BIASES` away from what their
+encoders say (the simulator renders at the biased positions and publishes the encoders').
+Pure Python; never imports rospy.
 """
 import numpy as np
 
@@ -172,10 +175,31 @@ def nominal_urdf():
     return urdf_text()
 
 
+#: the true arm's position biases (rad): true position = encoder position + bias
+JOINT_BIASES = {"shoulder_lift_joint": 0.006, "elbow_joint": -0.008}
+#: the true arm's origin errors: true origin parameter = nominal + error (m; rad for rpy)
+JOINT_ORIGIN_ERRORS = {"wrist_joint": {"origin_x": 0.003, "origin_z": -0.004}}
+_ORIGIN_KEYS = ("origin_x", "origin_y", "origin_z", "origin_roll", "origin_pitch", "origin_yaw")
+
+
+def with_origin_errors(origins, errors):
+    """``{joint: T}`` of the joints in ``errors`` ({joint: {"origin_x" ...: delta}}) with their
+    origin parameters (xyz, URDF rpy) moved by the deltas; ``origins`` {joint: T} nominal."""
+    out = {}
+    for name, err in errors.items():
+        xyz, rpy = xyz_rpy_from_matrix(origins[name])
+        p = np.r_[xyz, rpy] + np.array([err.get(k, 0.0) for k in _ORIGIN_KEYS])
+        out[name] = matrix_from_xyz_rpy(p[:3], p[3:])
+    return out
+
+
 def true_origins(seed=0):
-    """``{atomic joint name: T_parent_child (4, 4)}`` of the true description."""
+    """``{joint name: T_parent_child (4, 4)}`` of the true description's changed joints: the
+    atomic joints' and the arm's :data:`JOINT_ORIGIN_ERRORS`."""
     nominal = nominal_origins()
-    return {ATOMIC_JOINTS[s]: nominal[ATOMIC_JOINTS[s]] @ off for s, off in atomic_offsets(seed).items()}
+    out = {ATOMIC_JOINTS[s]: nominal[ATOMIC_JOINTS[s]] @ off for s, off in atomic_offsets(seed).items()}
+    out.update(with_origin_errors(nominal, JOINT_ORIGIN_ERRORS))
+    return out
 
 
 def true_urdf(seed=0):

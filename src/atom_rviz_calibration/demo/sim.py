@@ -31,7 +31,7 @@ class DemoSim:
         The descriptions (default: the demo's nominal one and its true one for ``seed``).
     biases : dict, optional
         {joint: position bias}: the true joint positions are the recorded ones plus these
-        (radians, or metres for a prismatic joint).
+        (radians, or metres for a prismatic joint); default the demo's :data:`.robot.JOINT_BIASES`.
     """
 
     def __init__(self, seed=0, pattern_type="charuco", supersample=4, nominal=None, true=None, biases=None):
@@ -39,7 +39,7 @@ class DemoSim:
         self.pattern = demo_pattern(pattern_type)
         self.nominal = nominal or robot.nominal_robot()
         self.true = true or robot.true_robot(self.seed)
-        self.biases = dict(biases or {})
+        self.biases = dict(robot.JOINT_BIASES if biases is None else biases)
         self.scene = lidar.default_scene(self.seed)
         self.cameras = {s: CameraRenderer(*robot.camera_matrix(s), self.pattern, seed=self.seed + i,
                                           supersample=supersample)

@@ -9,7 +9,7 @@ services and topics the RViz panel uses:
 3. Data collection — ``/collect_data/save_collection`` each time the scene stands still, until
    ``~collections`` collections are saved.
 4. Calibration — the ``calibrate`` command as a child process (no shell), then the results
-   against the simulator's ground truth.
+   against the simulator's ground truth (sensors, and the arm's joint biases and origin error).
 
 Its last lines are ``calibrated URDF: PATH``, ``report: PATH`` and ``true URDF: PATH``; the same
 lines go to ``<output>/summary.txt``.
@@ -146,14 +146,16 @@ def phase_collect(n_wanted, timeout):
     return json.loads(res.dataset_json)
 
 
-def phase_calibrate(dataset_path, out_dir, true_urdf):
+def phase_calibrate(dataset_path, out_dir, truth):
+    """Run calibrate; ``truth`` the simulator's ground_truth.json (true atomic transforms, joint
+    origins and position biases), or a true URDF (no biases), or "" for none."""
     say("phase 4/4 calibration: rosrun atom_rviz_calibration calibrate")
     urdf_out = os.path.join(out_dir, "calibrated.urdf")
     results = os.path.join(out_dir, "results.json")
     cmd = ["rosrun", "atom_rviz_calibration", "calibrate", "-json", dataset_path, "-ox", urdf_out,
            "-rf", results, "-vo"]
-    if true_urdf:
-        cmd += ["-gt", true_urdf]
+    if truth:
+        cmd += ["-gt", truth]
     say("  " + " ".join(cmd))
     proc = subprocess.run(cmd, stdout=sys.stdout, stderr=sys.stderr, check=False)
     if proc.returncode not in (0, 3):  # 3: converged with gross residuals left; the report says which
@@ -177,11 +179,12 @@ def main():
         phase_initial_estimate(cfg)
         dataset = phase_collect(n_wanted, timeout)
         say(f"  dataset: {len(dataset['collections'])} collections in {dataset_dir}")
-        true_urdf = ""
+        true_urdf, truth = "", ""
         if ground_truth and os.path.exists(ground_truth):
             with open(ground_truth) as f:
                 true_urdf = json.load(f).get("true_urdf", "")
-        urdf_out, results = phase_calibrate(os.path.join(dataset_dir, "dataset.json"), out_dir, true_urdf)
+            truth = ground_truth  # the joints' position biases are in it, not in the true URDF
+        urdf_out, results = phase_calibrate(os.path.join(dataset_dir, "dataset.json"), out_dir, truth or true_urdf)
         report = write_report(os.path.join(out_dir, "report.md"), results, dataset, time.monotonic() - t0)
     except Exception as exc:  # the user needs the reason, and the launch must end
         say(f"FAILED: {exc}")

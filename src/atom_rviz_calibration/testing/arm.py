@@ -14,35 +14,15 @@ import numpy as np
 
 from ..demo import held as held_scenario
 from ..demo import robot
-from ..demo.config import demo_config
+from ..demo.config import demo_config, demo_joints
 from ..demo.maker import assemble
 from ..demo.scenario import scenario
 from ..demo.sim import DemoSim
-from ..geometry import Robot, matrix_from_xyz_rpy, xyz_rpy_from_matrix
+from ..geometry import Robot, xyz_rpy_from_matrix
 from ..optim.joints import PARAMS
 
-#: the demo robot's position biases (rad) and an origin error (m) used by default
-BIASES = {"shoulder_lift_joint": 0.006, "elbow_joint": -0.008}
-ORIGIN_ERRORS = {"wrist_joint": {"origin_x": 0.003, "origin_z": -0.004}}
-
-
-def joints_config(biases, origin_errors):
-    """``calibration_config.joints`` listing the erroneous parameters."""
-    out = {}
-    for name in robot.ARM_JOINTS:
-        params = list((origin_errors or {}).get(name, {})) + (["position_bias"] if name in (biases or {}) else [])
-        if params:
-            out[name] = {"params_to_calibrate": [p for p in PARAMS if p in params]}
-    return out
-
-
-def _with_errors(nominal_origins, origin_errors):
-    out = {}
-    for name, err in (origin_errors or {}).items():
-        xyz, rpy = xyz_rpy_from_matrix(nominal_origins[name])
-        p = np.r_[xyz, rpy] + np.array([err.get(k, 0.0) for k in PARAMS[:6]])
-        out[name] = matrix_from_xyz_rpy(p[:3], p[3:])
-    return out
+#: the demo robot's position biases (rad) and origin error (m), the defaults
+BIASES, ORIGIN_ERRORS = robot.JOINT_BIASES, robot.JOINT_ORIGIN_ERRORS
 
 
 def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=None, held=False, image_noise=0.5,
@@ -56,7 +36,7 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
     origin_errors : dict or None
         {joint: {"origin_x" ...: true minus nominal}} (m / rad), default :data:`ORIGIN_ERRORS`.
     calibrate : dict or None
-        ``calibration_config.joints``; default: the erroneous parameters (:func:`joints_config`).
+        ``calibration_config.joints``; default: the erroneous parameters (``demo.config.demo_joints``).
     held : bool
         The held-board scenario (the mount is the additional transform ``pattern_mount``).
     joint_records : bool
@@ -75,7 +55,8 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
     origin_errors = copy.deepcopy(ORIGIN_ERRORS if origin_errors is None else origin_errors)
     nominal_origins = robot.nominal_origins(held)
     true_origins = {**(held_scenario.true_origins(seed) if held else robot.true_origins(seed)),
-                    **_with_errors(nominal_origins, origin_errors)}
+                    **{j: nominal_origins[j] for j in robot.JOINT_ORIGIN_ERRORS},
+                    **robot.with_origin_errors(nominal_origins, origin_errors)}
     nominal = Robot(robot.urdf_text(held=held), source="testing nominal robot")
     true = Robot(robot.urdf_text(true_origins, held=held), source="testing true robot")
     sim = DemoSim(seed, nominal=nominal, true=true, biases=biases)
@@ -85,7 +66,7 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
         stops = held_scenario.held_stops(sim, n, seed)
     else:
         stops = scenario(n, seed, sim.pattern)
-    cfg["joints"] = joints_config(biases, origin_errors) if calibrate is None else calibrate
+    cfg["joints"] = demo_joints(biases, origin_errors) if calibrate is None else calibrate
     dataset, fields = assemble(sim, stops, cfg, seed, "perfect", image_noise, range_noise)
     clouds = {(c, s): np.column_stack([f["x"], f["y"], f["z"]]) for c, per in fields.items() for s, f in per.items()}
     if joint_records:
