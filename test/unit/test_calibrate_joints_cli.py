@@ -40,8 +40,9 @@ def test_the_new_flags_are_described_once_for_the_panel():
     flags = {f["name"]: f for f in describe_flags()["flags"]}
     for name in ("-psf", "-jsf", "-jpsf", "-atsf"):
         assert flags[name]["group"] == "selection" and flags[name]["type"] == "string", name
+        assert flags[name]["default"] == "all", name
         assert "parsed safely" in flags[name]["help"]
-    assert flags["-as"]["values"][0]["selects"] == "sensors" and flags["-as"]["long"] == "--anchor_sensors"
+    assert flags["-as"]["type"] == "string" and flags["-as"]["long"] == "--anchor_sensors" and flags["-as"]["default"] is None
     assert flags["-ap"]["type"] == "bool" and flags["-ap"]["long"] == "--anchor_patterns"
     assert flags["-dnm"]["values"][0]["choices"] == ["quadratic", "constant"] and flags["-dnm"]["default"] == "quadratic"
     a = calibrate_cli.parse_args(["-json", "d.json", "-jsf", "elbow_joint", "-jpsf", "lambda name: name == 'position_bias'",

@@ -88,7 +88,8 @@ def options_from_args(args, dataset, folder=None):
             ("joint_parameter_selection_function", "-jpsf", "joint parameter", list(JOINT_PARAMS)),
             ("additional_tf_selection_function", "-atsf", "additional transform", list(cfg.get("additional_tfs") or {}))):
         text = getattr(args, dest, None)
-        picks[dest] = None if text is None else select_names(text, pool, what, flag)
+        everything = text is None or text.strip().lower() in ("", "all")
+        picks[dest] = None if everything else select_names(text, pool, what, flag)
     anchored = select_names(args.anchor_sensors, names, "sensor", "-as") if args.anchor_sensors else None
     sigma = {m: args.rgb_sigma if m == "rgb" else args.lidar_sigma for m in MODALITIES}  # px for cameras, else m
     return Options(sigma=sigma, optimize_intrinsics=args.optimize_intrinsics,

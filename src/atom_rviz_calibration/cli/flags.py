@@ -160,22 +160,22 @@ FLAGS = (
       "as -psf).", (Value("NAME", "string"),)),
     F("-psf", "--pattern_selection_function", "selection", "Patterns to use together (fixed and moving ones), e.g. "
       "\"lambda name: name in ['pattern_1', 'wall_board']\" or a list of names (parsed safely, never run). "
-      "Default: every pattern.", (Value("SELECTION", "string"),)),
+      "'all': every pattern.", (Value("SELECTION", "string"),), default="all"),
     F("-jsf", "--joint_selection_function", "selection", "Joints to calibrate, among calibration_config.joints, "
       "e.g. \"lambda name: name in ['elbow_joint']\", a list of names, or 'none' (parsed safely, never run). "
-      "Default: every listed joint.", (Value("SELECTION", "string"),)),
+      "'all': every listed joint.", (Value("SELECTION", "string"),), default="all"),
     F("-jpsf", "--joint_parameter_selection_function", "selection", "Joint parameters to calibrate, among each "
       "joint's params_to_calibrate (origin_x ... origin_yaw, position_bias), e.g. \"lambda name: name == "
-      "'position_bias'\", a list, or 'none' (parsed safely, never run). Default: all of them.",
-      (Value("SELECTION", "string"),)),
+      "'position_bias'\", a list, or 'none' (parsed safely, never run); 'all': every listed one.",
+      (Value("SELECTION", "string"),), default="all"),
     F("-atsf", "--additional_tf_selection_function", "selection", "Additional transforms to calibrate, among "
       "calibration_config.additional_tfs, e.g. \"lambda name: name in ['pattern_mount']\", a list, or 'none' "
-      "(parsed safely, never run). Default: every listed one.", (Value("SELECTION", "string"),)),
+      "(parsed safely, never run); 'all': every listed one.", (Value("SELECTION", "string"),), default="all"),
     F("-ap", "--anchor_patterns", "selection", "Hold every pattern at its recorded pose (its <parent_link>-<link> "
       "transform in each collection, e.g. a board in the robot description) instead of estimating it."),
     F("-as", "--anchor_sensors", "selection", "Hold these sensors' atomic transforms at their recorded values, "
       "besides calibration_config.anchored_sensor, e.g. 'hand_camera' or 'hand_camera,world_camera' "
-      "(parsed safely, never run).", (Value("SENSORS", "selection", selects="sensors"),)),
+      "(parsed safely, never run).", (Value("SENSORS", "string"),)),
     F("-loss", "--loss", "solver", "Robust loss applied to the normalised residuals; 'linear' is plain "
       "least squares.", (_choice("LOSS", LOSSES, "huber"),), default=_DEFAULTS.loss),
     F("-fs", "--f_scale", "solver", "Scale of the robust loss, in sigmas: residuals beyond it are "
