@@ -107,15 +107,25 @@ def calibrated_factors(dataset, cfg, ckeys, snames, anchored, options):
                 raise DatasetError(f"collections.{c}.joints.{name}.position: missing (needed to calibrate the joint)")
             positions.append(float(rec["position"]))
         q = np.array(positions)
-        jm = joint_model(name, params, cols[0]["joints"][name], options.description or _no_description, ckeys,
-                         tfs_list, q, where)
+        jm = joint_model(name, params, cols[0]["joints"][name], options.description or _own_description(dataset),
+                         ckeys, tfs_list, q, where)
         joints[name] = jm
         claim(jm.key, ("joint", name, q), f"joints.{name}")
     return factors, joints, tfs
 
 
-def _no_description():
-    raise DatasetError("no robot description was given")
+def _own_description(dataset):
+    """A loader of the description the dataset names (its recorded resolved path, else
+    ``description_file`` resolved now)."""
+    def load():
+        from ..geometry import Robot  # noqa: PLC0415
+        from .export import description_candidates, description_path  # noqa: PLC0415 (export imports problem)
+        path = description_path(dataset)
+        if path is None:
+            raise DatasetError("calibration_config.description_file does not resolve to a readable file (tried "
+                               f"{', '.join(description_candidates(dataset)) or 'nothing'})")
+        return Robot.from_file(path)
+    return load
 
 
 def pattern_info(dataset, world, ckeys, pname, pcfg, factors, options):

@@ -60,7 +60,7 @@ class Options:
         ``params_to_calibrate``) and ``additional_tfs`` to calibrate (None: all of them).
     description : callable or None
         Returns the robot description (geometry Robot): a joint's type and axis when the dataset
-        does not record them.
+        does not record them (None: the description the dataset names).
     depth_noise : {"quadratic", "constant"}
         ``-dnm``: a depth camera's noise grows with the square of the depth (its ``sigma`` is the
         noise on the optical axis at 1 m), or is the same everywhere.
