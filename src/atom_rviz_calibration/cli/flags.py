@@ -13,7 +13,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 
-from ..optim import DEFAULT_SIGMA, LIDAR_RESIDUALS, LOSSES, Options
+from ..optim import DEFAULT_SIGMA, DEPTH_NOISE, LIDAR_RESIDUALS, LOSSES, Options
 
 __all__ = ["Value", "Flag", "GROUPS", "FLAGS", "UNSUPPORTED", "FlagParser", "build_parser",
            "describe_flags", "flag_by_dest", "check_relations", "parse_args"]
@@ -163,8 +163,26 @@ FLAGS = (
       "Keep collections in which not every sensor detected the pattern (by default they are removed)."),
     F("-rpd", "--remove_partial_detections", "selection",
       "Remove camera detections that do not contain every corner of the pattern."),
-    F("-pattern", "--pattern", "selection", "The calibration pattern to use, by name (default: the first).",
-      (Value("NAME", "string"),)),
+    F("-pattern", "--pattern", "selection", "Use only this calibration pattern, by name (default: every pattern, "
+      "as -psf).", (Value("NAME", "string"),)),
+    F("-psf", "--pattern_selection_function", "selection", "Patterns to use together (fixed and moving ones), e.g. "
+      "\"lambda name: name in ['pattern_1', 'wall_board']\" or a list of names (parsed safely, never run). "
+      "'all': every pattern.", (Value("SELECTION", "string"),), default="all"),
+    F("-jsf", "--joint_selection_function", "selection", "Joints to calibrate, among calibration_config.joints, "
+      "e.g. \"lambda name: name in ['elbow_joint']\", a list of names, or 'none' (parsed safely, never run). "
+      "'all': every listed joint.", (Value("SELECTION", "string"),), default="all"),
+    F("-jpsf", "--joint_parameter_selection_function", "selection", "Joint parameters to calibrate, among each "
+      "joint's params_to_calibrate (origin_x ... origin_yaw, position_bias), e.g. \"lambda name: name == "
+      "'position_bias'\", a list, or 'none' (parsed safely, never run); 'all': every listed one.",
+      (Value("SELECTION", "string"),), default="all"),
+    F("-atsf", "--additional_tf_selection_function", "selection", "Additional transforms to calibrate, among "
+      "calibration_config.additional_tfs, e.g. \"lambda name: name in ['pattern_mount']\", a list, or 'none' "
+      "(parsed safely, never run); 'all': every listed one.", (Value("SELECTION", "string"),), default="all"),
+    F("-ap", "--anchor_patterns", "selection", "Hold every pattern at its recorded pose (its <parent_link>-<link> "
+      "transform in each collection, e.g. a board in the robot description) instead of estimating it."),
+    F("-as", "--anchor_sensors", "selection", "Hold these sensors' atomic transforms at their recorded values, "
+      "besides calibration_config.anchored_sensor, e.g. 'hand_camera' or 'hand_camera,world_camera' "
+      "(parsed safely, never run).", (Value("SENSORS", "string"),)),
     F("-loss", "--loss", "solver", "Robust loss applied to the normalised residuals; 'linear' is plain "
       "least squares.", (_choice("LOSS", LOSSES, "huber"),), default=_DEFAULTS.loss),
     F("-fs", "--f_scale", "solver", "Scale of the robust loss, in sigmas: residuals beyond it are "
@@ -205,6 +223,10 @@ FLAGS = (
       "each sensor's estimate starts (kept as given with -fns).",
       (_number("M", "float", "m", DEFAULT_SIGMA["lidar3d"], min=0.0, min_exclusive=True),),
       default=DEFAULT_SIGMA["lidar3d"]),
+    F("-dnm", "--depth_noise_model", "noise", "Depth cameras' noise: 'quadratic' grows with the square of the "
+      "depth (as structured-light and time-of-flight cameras; the estimated sigma is then the noise on the optical "
+      "axis at 1 m), 'constant' is the same at every depth.", (_choice("MODEL", DEPTH_NOISE, "constant"),),
+      default=_DEFAULTS.depth_noise),
     F("-ox", "--output_xacro", "output", "Write the calibrated robot description (URDF / xacro) here.",
       (_path("FILE", "save", "Robot description (*.urdf *.xacro)", not_same_as="json_file"),)),
     F("-oj", "--output_json", "output", "Write the dataset with the optimised transforms here "
@@ -224,7 +246,8 @@ UNSUPPORTED = (
     ("-ipg", "--initial_pose_ghost", _NO_MARKERS),
     ("-phased", "--phased_execution", "calibrate runs straight through; stop it with Ctrl-C or SIGTERM "
                                       "(the best iterate is still written)"),
-    ("-ajf", "--all_joints_fixed", "the solve always uses each collection's recorded transforms"),
+    ("-ajf", "--all_joints_fixed", "calibrate draws no robot meshes (each collection's recorded joint positions "
+                                    "are always used)"),
 )
 
 

@@ -9,8 +9,9 @@ from ..config import IMAGE_MODALITIES
 from ..dataset import load_dataset, load_sensor_data
 from ..errors import DatasetError
 from ..optim import load_truth
+from ..optim.export import load_truth_params
 
-__all__ = ["read_dataset", "read_truth"]
+__all__ = ["read_dataset", "read_truth", "read_truth_params"]
 
 
 def read_dataset(path, flag="-json", intrinsics=False):
@@ -48,10 +49,20 @@ def read_truth(path, dataset, flag="-gt"):
     DatasetError
         Missing, unreadable or malformed file (naming the flag and the file).
     """
+    return _truth(load_truth, path, dataset, flag)
+
+
+def read_truth_params(path, dataset, flag="-gt"):
+    """The truth of the calibrated joints and additional transforms (see
+    :func:`optim.export.load_truth_params`); failures as :func:`read_truth`."""
+    return _truth(load_truth_params, path, dataset, flag)
+
+
+def _truth(loader, path, dataset, flag):
     if not isinstance(path, str) or not path or "\x00" in path or not os.path.isfile(path):
         raise DatasetError(f"{flag}: ground truth file {path!r} does not exist")
     try:
-        return load_truth(path, dataset)
+        return loader(path, dataset)
     except DatasetError as exc:
         raise DatasetError(f"{flag}: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
