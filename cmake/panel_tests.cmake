@@ -15,7 +15,8 @@ catkin_add_executable_with_gtest(panel_tabs_test
   test/panel/test_panel_calibration.cpp test/panel/test_panel_collect.cpp
   test/panel/test_panel_results.cpp test/panel/test_panel_config_live.cpp
   test/panel/test_panel_session.cpp
-  test/panel/panel_fakes.h test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
+  test/panel/test_panel_views.cpp test/panel/test_panel_scale.cpp
+  test/panel/panel_fakes.h test/panel/panel_fakes_views.h test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
 if(TARGET panel_tabs_test)
   target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test Qt5::Charts)
   add_dependencies(tests panel_tabs_test)

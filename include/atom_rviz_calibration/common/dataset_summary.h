@@ -18,12 +18,18 @@ struct SensorLabelSummary
   /** A camera detection with fewer corners than the pattern has (calibrate's -rpd removes it). */
   bool partial = false;
   int expected_points = 0;  ///< the pattern's corner count for a camera (0 when unknown or not a camera)
+  bool counted = true;      ///< num_points is known (a summary row from get_summary only names the state)
+  bool no_data = false;     ///< the sensor has no data in this collection (summary state "no_data")
+
+  /** @brief The sensor saw the pattern here (partly or fully). */
+  bool seen() const { return detected && (!counted || num_points > 0); }
 };
 
 /** @brief One collection of the dataset. */
 struct CollectionSummary
 {
   QString name;  ///< zero-padded, e.g. "003"
+  double stamp = 0.0;  ///< the collection's stamp (s; 0 when unknown)
   QVector<SensorLabelSummary> labels;
   /** Dataset sensors that did not detect the pattern here: calibrate drops the collection unless -uic. */
   QStringList missing;
@@ -59,6 +65,18 @@ struct DatasetSummary
  * that did not detect the first pattern (the one calibrate uses by default).
  */
 DatasetSummary summariseDataset(const QByteArray& dataset_json);
+
+/**
+ * @brief Parse GetSummary's rows_json (`[{"key", "stamp", "sensors": {s: "detected" | "partial" |
+ * "not_detected" | "no_data"}, "complete"}]`) into collections (sorted by name). Point counts are
+ * unknown (counted = false). @p sensor_order (the config's sensors) orders each collection's
+ * labels; sensors it does not name follow in the row's order.
+ * @return ok = false with the reason when rows_json is not a JSON list of objects
+ */
+DatasetSummary summariseRows(const QByteArray& rows_json, const QStringList& sensor_order = {});
+
+/** @brief True when collection name @p a sorts before @p b (by length, then text: "999" < "1000"). */
+bool collectionBefore(const QString& a, const QString& b);
 
 /**
  * @brief A ground truth for @p dataset_path (dataset.json) as calibrate's -gt takes it: the

@@ -17,6 +17,8 @@ struct SensorInfo
   QString child_link;   ///< child of the atomic transform
 
   bool isLidar() const { return modality == "lidar3d" || modality == "lidar2d"; }
+  /** @brief Labelled from a seed point (data_labeler's seed markers): LiDARs and depth cameras. */
+  bool isSeeded() const { return isLidar() || modality == "depth"; }
 };
 
 /** @brief What the Configuration tab tells the other tabs when a config.yml has been loaded. */

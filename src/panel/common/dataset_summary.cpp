@@ -76,7 +76,7 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json)
         ls.sensor = s.key();
         ls.detected = label.value("detected").toBool(false);
         ls.num_points = label.value("idxs").toArray().size();
-        if (modality.value(ls.sensor) == "rgb" && corners.value(ls.pattern) > 0)
+        if (modality.value(ls.sensor) == "rgb" && corners.value(ls.pattern) > 0)  // depth labels are board points
         {
           ls.expected_points = corners.value(ls.pattern);
           ls.partial = ls.detected && ls.num_points < ls.expected_points;
@@ -106,10 +106,71 @@ DatasetSummary summariseDataset(const QByteArray& dataset_json)
         c.missing << s;
     }
   }
+  std::sort(out.collections.begin(), out.collections.end(),
+            [](const CollectionSummary& a, const CollectionSummary& b) { return collectionBefore(a.name, b.name); });
+  out.ok = true;
+  return out;
+}
+
+bool collectionBefore(const QString& a, const QString& b)
+{
   // Zero-padded names sort correctly as strings; sort by length first for names past "999".
-  std::sort(out.collections.begin(), out.collections.end(), [](const CollectionSummary& a, const CollectionSummary& b) {
-    return a.name.size() != b.name.size() ? a.name.size() < b.name.size() : a.name < b.name;
-  });
+  return a.size() != b.size() ? a.size() < b.size() : a < b;
+}
+
+DatasetSummary summariseRows(const QByteArray& rows_json, const QStringList& sensor_order)
+{
+  DatasetSummary out;
+  QJsonParseError err;
+  const QJsonDocument doc = QJsonDocument::fromJson(rows_json, &err);
+  if (err.error != QJsonParseError::NoError || !doc.isArray())
+  {
+    out.error = QStringLiteral("rows_json is not a JSON list (%1 at offset %2)").arg(err.errorString()).arg(err.offset);
+    return out;
+  }
+  out.sensors = sensor_order;
+  const QJsonArray rows = doc.array();
+  out.collections.reserve(rows.size());
+  for (const QJsonValue& v : rows)
+  {
+    const QJsonObject row = v.toObject();
+    CollectionSummary c;
+    c.name = row.value("key").toString();
+    if (c.name.isEmpty())
+    {
+      out.error = QStringLiteral("rows_json: a row without \"key\"");
+      return out;
+    }
+    c.stamp = row.value("stamp").toDouble();
+    const QJsonObject states = row.value("sensors").toObject();
+    QStringList names = sensor_order;
+    for (auto it = states.begin(); it != states.end(); ++it)
+      if (!names.contains(it.key()))
+        names << it.key();
+    for (const QString& s : names)
+    {
+      if (!states.contains(s))
+        continue;
+      if (!out.sensors.contains(s))
+        out.sensors << s;
+      const QString state = states.value(s).toString();
+      SensorLabelSummary l;
+      l.sensor = s;
+      l.counted = false;
+      l.partial = state == "partial";
+      l.detected = state == "detected" || l.partial;
+      l.no_data = state == "no_data";
+      c.labels.push_back(l);
+      ++c.sensor_count;
+      if (l.detected)
+        ++c.detected_count;
+      else
+        c.missing << s;
+    }
+    out.collections.push_back(c);
+  }
+  std::sort(out.collections.begin(), out.collections.end(),
+            [](const CollectionSummary& a, const CollectionSummary& b) { return collectionBefore(a.name, b.name); });
   out.ok = true;
   return out;
 }

@@ -25,13 +25,16 @@ class InitialEstimateTab;
 namespace atom_rviz_calibration
 {
 class MarkerMirror;
+class SensorPosesFeed;
 class SliderSpinBox;
 
 /**
  * @brief Initial Estimate tab: per-sensor marker visibility/scale, fine pose nudges, save/reset.
  *
  * Moves the set_initial_estimate node's markers as RViz's marker client would (MarkerMirror on
- * /set_initial_estimate). Save Pose / Reset Pose / Reset All call the node's Trigger services
+ * /set_initial_estimate) and follows its /set_initial_estimate/poses (SensorPosesFeed: drags in
+ * the 3D view, resets; sensors changed since the last save are marked). Save All Poses (every
+ * sensor) / Reset Pose / Reset All call the node's Trigger services
  * and show their answer; Show/Hide and Scale go through Get/SetSensorInteractiveMarker. Every
  * call runs on a worker.
  */
@@ -61,6 +64,7 @@ public:
 
   BackendLink* backend() { return backend_; }
   MarkerMirror* markers() { return markers_; }
+  SensorPosesFeed* poses() { return poses_; }
   QString selectedSensor() const { return selected_; }
 
 public Q_SLOTS:
@@ -91,10 +95,11 @@ private:
   void addRow(int r, const SensorInfo& s);
   void onAxisEdited();
   void onMarkerPose(const QString& name, bool first);
-  void callTrigger(const std::string& service, const QString& asking);
+  void callTrigger(const std::string& service, const QString& asking, const QString& done_note = QString());
   void onMarkerSettingChanged(const QString& sensor);
   void fetchMarkerSettings();
   void showPose();
+  void onChangedSensors(const QStringList& changed);
   bool poseKnown(const QString& sensor) const;
   void updateEnabled();
   void setStatus(const QString& text, bool error = false);
@@ -103,6 +108,7 @@ private:
   std::array<SliderSpinBox*, 6> axes_{};
   BackendLink* backend_;
   MarkerMirror* markers_;
+  SensorPosesFeed* poses_;
   QMap<QString, Row> rows_;
   QString anchored_;
   QString selected_;

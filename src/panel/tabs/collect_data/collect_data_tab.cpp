@@ -1,17 +1,24 @@
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
 
+#include <QFile>
+#include <QFutureWatcher>
+#include <QGroupBox>
 #include <QHeaderView>
 #include <QMessageBox>
+#include <QtConcurrent/QtConcurrent>
 #include <QSignalBlocker>
 #include <QTreeWidgetItem>
 
 #include <atom_rviz_calibration/DeleteCollection.h>
-#include <atom_rviz_calibration/GetDataset.h>
 #include <atom_rviz_calibration/SaveCollection.h>
 
 #include "atom_rviz_calibration/common/marker_mirror.h"
+#include "atom_rviz_calibration/common/qt_compat.h"
 #include "atom_rviz_calibration/common/slider_spin_box.h"
+#include "atom_rviz_calibration/tabs/collect_data/collection_viewer.h"
 #include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
+#include "atom_rviz_calibration/tabs/collect_data/coverage_view.h"
+#include "atom_rviz_calibration/tabs/collect_data/results_marks.h"
 #include "atom_rviz_calibration/tabs/collect_data/readiness_view.h"
 #include "ui_collect_data_tab.h"
 
@@ -30,6 +37,21 @@ CollectDataTab::CollectDataTab(QWidget* parent)
   , markers_(new MarkerMirror("/data_labeler", this))
 {
   ui_->setupUi(this);
+  auto* coverage_group = new QGroupBox("Coverage: what the collections still leave weak", this);
+  coverage_group->setObjectName("coverageGroup");
+  ui_->mainLayout->insertWidget(ui_->mainLayout->indexOf(ui_->readinessGroup) + 1, coverage_group);
+  coverage_ = new CoverageView(coverage_group, this);
+  connect(coverage_, &CoverageView::coverageSufficient, this, &CollectDataTab::coverageSufficient);
+  tree_ = new CollectionsTree(ui_->collectionsTree, this);
+  connect(tree_, &CollectionsTree::excludedChanged, this, &CollectDataTab::excludedCollectionsChanged);
+  connect(tree_, &CollectionsTree::settled, this, &CollectDataTab::onTreeSettled);
+  connect(tree_, &CollectionsTree::excludedChanged, this, &CollectDataTab::settingsChanged);
+  viewer_ = new CollectionViewer(this);
+  connect(viewer_, &CollectionViewer::status, this, &CollectDataTab::setStatus);
+  feed_ = new DatasetFeed(backend_, this);
+  connect(feed_, &DatasetFeed::updated, this, &CollectDataTab::onDatasetUpdate);
+  connect(feed_, &DatasetFeed::failed, this,
+          [this](const QString& why) { setStatus(QStringLiteral("Could not read the dataset: %1").arg(why), true); });
   readiness_ = new ReadinessView(ui_->readinessGroup, ui_->readinessSummaryLabel, ui_->autoSaveCheck, backend_, this);
   connect(readiness_, &ReadinessView::status, this, &CollectDataTab::setStatus);
   connect(readiness_, &ReadinessView::autoSaveChanged, this, [this](bool on) {
@@ -39,8 +61,9 @@ CollectDataTab::CollectDataTab(QWidget* parent)
       auto_refresh_.stop();
   });
   connect(&auto_refresh_, &QTimer::timeout, this, [this]() {
-    if (backend_->available() && backend_->pendingCalls() == 0)
-      onRefreshClicked();
+    // With get_summary the revision topic says when to ask; get_dataset has to be polled.
+    if (backend_->available() && backend_->pendingCalls() == 0 && !feed_->usesSummary())
+      feed_->refresh();
   });
   axes_ = { ui_->seedXAxis, ui_->seedYAxis, ui_->seedZAxis };
   const char* names[3] = { "seedX", "seedY", "seedZ" };
@@ -89,6 +112,8 @@ void CollectDataTab::initializeRos()
 {
   markers_->initializeRos();
   readiness_->initializeRos();
+  coverage_->initializeRos();
+  feed_->initializeRos();
   backend_->startPolling([]() { return serviceIsAdvertised("/collect_data/get_dataset"); });
 }
 
@@ -96,11 +121,23 @@ void CollectDataTab::save(rviz::Config config) const
 {
   const QString seed = seedSensor();
   config.mapSetValue("Seed Sensor", seed.isEmpty() ? pending_seed_sensor_ : seed);
+  config.mapSetValue("Excluded Collections", tree_->excluded().join(","));
 }
 
 void CollectDataTab::load(const rviz::Config& config)
 {
   config.mapGetString("Seed Sensor", &pending_seed_sensor_);
+  QString excluded;
+  if (config.mapGetString("Excluded Collections", &excluded))
+  {
+    tree_->setExcluded(excluded.split(',', kSkipEmptyParts));
+    Q_EMIT excludedCollectionsChanged(tree_->excluded());
+  }
+}
+
+QStringList CollectDataTab::excludedCollections() const
+{
+  return tree_->excluded();
 }
 
 void CollectDataTab::setConfig(const ConfigSummary& summary)
@@ -111,11 +148,15 @@ void CollectDataTab::setConfig(const ConfigSummary& summary)
     const QSignalBlocker block(ui_->seedSensorCombo);
     ui_->seedSensorCombo->clear();
     for (const SensorInfo& s : summary.sensors)
-      if (s.isLidar())
+      if (s.isSeeded())
       {
         ui_->seedSensorCombo->addItem(QStringLiteral("%1 (%2)").arg(s.name, s.modality), s.name);
         seed_frames_.insert(s.name, s.link);
       }
+    QStringList order;
+    for (const SensorInfo& s : summary.sensors)
+      order << s.name;
+    feed_->setSensorOrder(order);
     const int i = ui_->seedSensorCombo->findData(keep);
     ui_->seedSensorCombo->setCurrentIndex(i >= 0 ? i : 0);
   }
@@ -149,7 +190,7 @@ void CollectDataTab::onSaveDone(const CallResult& r)
   else
     setStatus(QStringLiteral("Save Collection failed: %1").arg(r.message.isEmpty() ? "no reason given" : r.message), true);
   if (!r.timed_out)
-    onRefreshClicked();
+    feed_->refresh();
 }
 
 void CollectDataTab::onDeleteClicked()
@@ -193,57 +234,68 @@ void CollectDataTab::onDeleteDone(const QString& collection, const CallResult& r
                   .arg(collection, r.message.isEmpty() ? "no reason given" : r.message),
               true);
   if (!r.timed_out)
-    onRefreshClicked();
+    feed_->refresh();
 }
 
 void CollectDataTab::onRefreshClicked()
 {
-  backend_->call(&CollectDataTab::computeRefresh, [this](const CallResult& r) { onRefreshDone(r); });
+  feed_->refresh(true);
 }
 
-CallResult CollectDataTab::computeRefresh(ServiceClients& clients)
+void CollectDataTab::onDatasetUpdate(const DatasetUpdate& u)
 {
-  GetDataset srv;
-  CallResult r = clients.call("/collect_data/get_dataset", srv);
-  if (!r.answered)
-    return r;
-  if (!srv.response.success)
-  {
-    r.message = "collect_data has no dataset to give (get_dataset answered success: false)";
-    return r;
-  }
-  // Parsing a dataset of many collections takes a while: do it here, off the GUI thread.
-  DatasetSummary summary = summariseDataset(QByteArray::fromStdString(srv.response.dataset_json));
-  summary.ground_truth = findGroundTruth(summary.dataset_path);
-  r.ok = summary.ok;
-  r.message = summary.error;
-  r.payload = QVariant::fromValue(summary);
-  return r;
+  if (have_dataset_ && !announce_)
+    count_before_ = tree_->count();
+  announce_ = true;
+  const QVector<CollectionSummary> collections = u.summary.collections;
+  dataset_ = u.summary;
+  dataset_.collections.clear();  // the tree keeps them
+  tree_->setManyPatterns(dataset_.patterns.size() > 1);
+  if (u.full)
+    tree_->setAll(collections);
+  else
+    tree_->apply(collections, u.removed);
+  if (tree_->pending() > 0)
+    ui_->countLabel->setText(QStringLiteral("Collections: %1 (loading %2…)").arg(tree_->count()).arg(u.n_collections));
 }
 
-void CollectDataTab::onRefreshDone(const CallResult& r)
+void CollectDataTab::onTreeSettled()
 {
-  if (!r.ok)
-  {
-    setStatus(QStringLiteral("Could not read the dataset: %1").arg(r.message), true);
+  ui_->countLabel->setText(QStringLiteral("Collections: %1").arg(tree_->count()));
+  if (!announce_)
     return;
-  }
-  const int had = dataset_.collections.size();
-  const bool first = !dataset_.ok;
-  dataset_ = r.payload.value<DatasetSummary>();
-  if (!first && readiness_->autoSave() && dataset_.collections.size() > had && !dataset_.collections.isEmpty())
-    setStatus(QStringLiteral("Auto-saved collection %1.").arg(dataset_.collections.last().name));
-  selected_ = fillCollectionsTree(ui_->collectionsTree, dataset_, selected_);
-  ui_->countLabel->setText(QStringLiteral("Collections: %1").arg(dataset_.collections.size()));
+  announce_ = false;
+  if (have_dataset_ && readiness_->autoSave() && tree_->count() > count_before_ && !tree_->names().isEmpty())
+    setStatus(QStringLiteral("Auto-saved collection %1.").arg(tree_->names().last()));
+  have_dataset_ = true;
+  if (!selected_.isEmpty() && !tree_->collection(selected_))
+    selected_.clear();
   showSelectedCollection();
-  Q_EMIT datasetChanged(dataset_.collectionNames(), dataset_.dataset_path, dataset_.ground_truth);
+  Q_EMIT datasetChanged(tree_->names(), dataset_.dataset_path, dataset_.ground_truth);
+}
+
+void CollectDataTab::setResultsFile(const QString& path)
+{
+  viewer_->setResultsFile(path);
+  auto* watcher = new QFutureWatcher<QMap<QString, QString>>(this);
+  connect(watcher, &QFutureWatcher<QMap<QString, QString>>::finished, this, [this, watcher, path]() {
+    watcher->deleteLater();
+    if (path == viewer_->resultsFile())
+      tree_->setOutliers(watcher->result());
+  });
+  watcher->setFuture(QtConcurrent::run([path]() {
+    QFile f(path);
+    return !path.isEmpty() && f.open(QIODevice::ReadOnly) ? outlierCollections(f.readAll()) : QMap<QString, QString>();
+  }));
 }
 
 void CollectDataTab::onTreeSelectionChanged()
 {
-  const auto items = ui_->collectionsTree->selectedItems();
-  selected_ = items.isEmpty() ? QString() : items.first()->data(0, Qt::UserRole).toString();
+  const QString was = selected_;
+  selected_ = tree_->selected();
   showSelectedCollection();
+  if (selected_ != was && backend_->available())
+    viewer_->show(selected_);
 }
 
 void CollectDataTab::showSelectedCollection()
@@ -302,7 +354,8 @@ void CollectDataTab::onAvailabilityChanged(bool available)
   if (available)
   {
     setStatus(QStringLiteral("%1 is running.").arg(kNode));
-    onRefreshClicked();
+    feed_->reset();
+    feed_->refresh(true);
   }
   else
     setStatus(backend_->notRunningMessage(), true);
@@ -322,7 +375,7 @@ void CollectDataTab::updateEnabled()
   ui_->seedSensorCombo->setEnabled(ui_->seedSensorCombo->count() > 0);
   QString tip;
   if (ui_->seedSensorCombo->count() == 0)
-    tip = "No LiDAR in the loaded config (or no config loaded).";
+    tip = "No LiDAR or depth camera in the loaded config (or no config loaded).";
   else if (up && !seed_ok)
     tip = QStringLiteral("Waiting for the seed marker of %1 from data_labeler…").arg(sensor);
   ui_->seedGroup->setToolTip(tip);

@@ -12,6 +12,7 @@
 #include "atom_rviz_calibration/common/pose_math.h"
 #include "atom_rviz_calibration/common/slider_spin_box.h"
 #include "atom_rviz_calibration/tabs/initial_estimate/backend_calls.h"
+#include "atom_rviz_calibration/tabs/initial_estimate/sensor_poses_feed.h"
 #include "ui_initial_estimate_tab.h"
 
 namespace atom_rviz_calibration
@@ -31,6 +32,7 @@ InitialEstimateTab::InitialEstimateTab(QWidget* parent)
   , ui_(std::make_unique<Ui::InitialEstimateTab>())
   , backend_(new BackendLink(kNode, "roslaunch atom_rviz_calibration set_initial_estimate.launch", this))
   , markers_(new MarkerMirror("/set_initial_estimate", this))
+  , poses_(new SensorPosesFeed(markers_, this))
 {
   ui_->setupUi(this);
   axes_ = { ui_->xAxis, ui_->yAxis, ui_->zAxis, ui_->rollAxis, ui_->pitchAxis, ui_->yawAxis };
@@ -54,6 +56,7 @@ InitialEstimateTab::InitialEstimateTab(QWidget* parent)
     return false;
   });
   connect(markers_, &MarkerMirror::poseChanged, this, &InitialEstimateTab::onMarkerPose);
+  connect(poses_, &SensorPosesFeed::changedSensors, this, &InitialEstimateTab::onChangedSensors);
 
   auto* header = ui_->sensorsTable->horizontalHeader();
   header->setSectionResizeMode(0, QHeaderView::Stretch);
@@ -78,6 +81,7 @@ void InitialEstimateTab::initializeRos()
     return;
   ros_ready_ = true;
   markers_->initializeRos();
+  poses_->initializeRos();
   backend_->startPolling([]() { return topicIsPublished("/set_initial_estimate/update"); });
 }
 
@@ -108,6 +112,7 @@ void InitialEstimateTab::setConfig(const ConfigSummary& summary)
   }
   for (int r = 0; r < summary.sensors.size(); ++r)
     addRow(r, summary.sensors[r]);
+  onChangedSensors(poses_->changed());
   selected_.clear();
   selectSensor(rows_.contains(keep) ? keep : QString());
   onSelectionChanged();
@@ -228,17 +233,18 @@ void InitialEstimateTab::onMarkerPose(const QString& name, bool first)
 
 // ---------------------------------------------------------------- Save / Reset (Trigger services)
 
-void InitialEstimateTab::callTrigger(const std::string& service, const QString& asking)
+void InitialEstimateTab::callTrigger(const std::string& service, const QString& asking, const QString& done_note)
 {
   trigger_pending_ = true;
   updateEnabled();
   setStatus(asking);
   backend_->call([service](ServiceClients& c) { return computeTrigger(c, service); },
-                 [this](const CallResult& r) {
+                 [this, done_note](const CallResult& r) {
                    trigger_pending_ = false;
                    updateEnabled();  // first: the answer below must not be replaced by a state hint
                    if (r.ok)
-                     setStatus(QStringLiteral("%1: %2").arg(kNode, r.message.isEmpty() ? QStringLiteral("done") : r.message));
+                     setStatus(QStringLiteral("%1: %2%3")
+                                   .arg(kNode, r.message.isEmpty() ? QStringLiteral("done") : r.message, done_note));
                    else if (r.answered)
                      setStatus(QStringLiteral("%1 refused: %2").arg(kNode, r.message.isEmpty() ? "no reason given" : r.message),
                                true);
@@ -248,9 +254,36 @@ void InitialEstimateTab::callTrigger(const std::string& service, const QString& 
                  kTriggerDeadlineMs);
 }
 
+void InitialEstimateTab::onChangedSensors(const QStringList& changed)
+{
+  for (int r = 0; r < ui_->sensorsTable->rowCount(); ++r)
+  {
+    QTableWidgetItem* item = ui_->sensorsTable->item(r, 0);
+    const QString name = item ? item->data(Qt::UserRole).toString() : QString();
+    if (!rows_.contains(name) || rows_[name].anchored)
+      continue;
+    const bool is_changed = changed.contains(name);
+    item->setText(is_changed ? name + QStringLiteral("  ● changed") : name);
+    item->setData(Qt::UserRole + 1, is_changed);
+  }
+  ui_->savePoseButton->setToolTip(
+      QStringLiteral("Write every sensor's current pose into the initial-estimate description (%1)")
+          .arg(changed.isEmpty() ? QStringLiteral("no sensor changed since the last save")
+                                 : QStringLiteral("changed since the last save: ") + changed.join(", ")));
+}
+
 void InitialEstimateTab::onSavePoseClicked()
 {
-  callTrigger("/set_initial_estimate/save_poses", "Saving the sensors configuration…");
+  const QStringList changed = poses_->changed();
+  QString what = QStringLiteral("Saving every sensor's pose");
+  if (poses_->received())
+    what += changed.isEmpty() ? QStringLiteral(" (none changed since the last save)…")
+                              : QStringLiteral(" (changed since the last save: %1)…").arg(changed.join(", "));
+  else
+    what += QStringLiteral("…");
+  const QString note = changed.isEmpty() ? QStringLiteral(" (every sensor)")
+                                         : QStringLiteral(" (every sensor; changed: %1)").arg(changed.join(", "));
+  callTrigger("/set_initial_estimate/save_poses", what, note);
 }
 
 void InitialEstimateTab::onResetAllClicked()
