@@ -1,7 +1,8 @@
 // RViz itself (the same start-up as the rviz executable) plus a screenshot tour of the
 // "ATOM Calibration" panel, for test/ros/panel_screenshots.test and the docs: once the panel's
 // config has loaded, each tab is shown in turn and saved as panel_<n>_<tab>.png (the panel) and
-// rviz_<n>_<tab>.png (the screen) into $ATOM_PANEL_SCREENSHOT_DIR. The panel itself knows
+// rviz_<n>_<tab>.png (the screen) into $ATOM_PANEL_SCREENSHOT_DIR; then collection 004 selected in
+// the Collect Data tree (4_collect_data_selected). The panel itself knows
 // nothing of this: the tour finds it among RViz's widgets.
 #include <QApplication>
 #include <QDir>
@@ -11,6 +12,7 @@
 #include <QScreen>
 #include <QTabWidget>
 #include <QTimer>
+#include <QTreeWidget>
 
 #include <ros/console.h>
 #include <rviz/visualizer_app.h>
@@ -31,16 +33,38 @@ QWidget* findPanel()
   return nullptr;
 }
 
-void takeScreenshot(QWidget* panel, QTabWidget* tabs, const QString& dir, int tab)
+void saveShots(QWidget* panel, const QString& dir, const QString& stem)
 {
-  const QString name = tabs->tabText(tab).toLower().replace(' ', '_');
-  const QString panel_file = QDir(dir).filePath(QStringLiteral("panel_%1_%2.png").arg(tab).arg(name));
-  const QString screen_file = QDir(dir).filePath(QStringLiteral("rviz_%1_%2.png").arg(tab).arg(name));
+  const QString panel_file = QDir(dir).filePath(QStringLiteral("panel_%1.png").arg(stem));
+  const QString screen_file = QDir(dir).filePath(QStringLiteral("rviz_%1.png").arg(stem));
   const bool panel_ok = panel->grab().save(panel_file);
   QScreen* screen = QGuiApplication::primaryScreen();
   const bool screen_ok = screen && screen->grabWindow(0).save(screen_file);
   ROS_INFO("ATOM Calibration panel: screenshot %s (%s), %s (%s)", panel_file.toStdString().c_str(),
            panel_ok ? "ok" : "FAILED", screen_file.toStdString().c_str(), screen_ok ? "ok" : "FAILED");
+}
+
+/** After the tabs: a collection selected in the Collect Data tree (the panel shows it in RViz). */
+void views(QWidget* panel, QTabWidget* tabs, const QString& dir)
+{
+  tabs->setCurrentIndex(2);
+  if (auto* tree = panel->findChild<QTreeWidget*>("collectionsTree"))
+    if (tree->topLevelItemCount() > 4)
+    {
+      tree->setFocus();
+      tree->setCurrentItem(tree->topLevelItem(4));
+      tree->scrollToItem(tree->topLevelItem(4));
+    }
+  QTimer::singleShot(3 * kSettleMs, tabs, [panel, tabs, dir]() {
+    saveShots(panel, dir, "4_collect_data_selected");
+    ROS_INFO("ATOM Calibration panel: screenshot tour done");
+  });
+}
+
+void takeScreenshot(QWidget* panel, QTabWidget* tabs, const QString& dir, int tab)
+{
+  const QString name = tabs->tabText(tab).toLower().replace(' ', '_');
+  saveShots(panel, dir, QStringLiteral("%1_%2").arg(tab).arg(name));
   if (tab == tabs->count() - 1)
   {
     // The layout as it came out: the window and every dock (a collapsed dock is a title bar).
@@ -49,7 +73,7 @@ void takeScreenshot(QWidget* panel, QTabWidget* tabs, const QString& dir, int ta
     for (QDockWidget* dock : window->findChildren<QDockWidget*>())
       ROS_INFO("ATOM Calibration panel: dock '%s' %dx%d%s", dock->windowTitle().toStdString().c_str(), dock->width(),
                dock->height(), dock->isVisible() ? "" : " hidden");
-    ROS_INFO("ATOM Calibration panel: screenshot tour done");
+    views(panel, tabs, dir);
   }
 }
 

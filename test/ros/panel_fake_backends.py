@@ -9,7 +9,8 @@ import rospy
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerPose, InteractiveMarkerUpdate
 
-from atom_rviz_calibration.msg import CollectReadiness, OptimizationProgress
+from atom_rviz_calibration.msg import CollectReadiness, OptimizationProgress, SensorPoses
+from panel_fake_views import FakeViews
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset, GetDatasetResponse,
                                        GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
                                        SaveCollection, SaveCollectionResponse, SetSensorInteractiveMarker,
@@ -39,6 +40,20 @@ def dataset():
                        "patterns": {"pattern_1": {"corners": [{"id": i, "x": 0.0, "y": 0.0, "z": 0.0}
                                                               for i in range(CORNERS)]}},
                        "collections": collections})
+
+
+def summary_rows():
+    """The same collections as get_summary rows."""
+    rows = []
+    for key, c in sorted(json.loads(dataset())["collections"].items()):
+        states = {}
+        for s, label in c["labels"]["pattern_1"].items():
+            seen = label["detected"] and bool(label["idxs"])
+            partial = seen and MODALITIES[s] == "rgb" and len(label["idxs"]) < CORNERS
+            states[s] = "partial" if partial else "detected" if seen else "not_detected"
+        rows.append({"key": key, "stamp": 1700000000.0 + 7.5 * int(key), "sensors": states,
+                     "complete": all(v != "not_detected" for v in states.values())})
+    return rows
 
 
 def pose(name, frame, x, y, z, yaw=0.0):
@@ -77,9 +92,20 @@ def main():
                                if req.data else "auto-save off")
     servers.append(rospy.Service("/collect_data/set_auto_save", SetBool, set_auto_save))
     readiness = rospy.Publisher("/collect_data/readiness", CollectReadiness, queue_size=1, latch=True)
+    views = FakeViews(summary_rows(), lambda c, cam: c == 4 and cam == "hand_camera")  # noqa: F841 (keeps them up)
     servers.append(rospy.Service("/collect_data/delete_collection", DeleteCollection,
                                  lambda req: DeleteCollectionResponse(False, "fake back end: nothing deleted")))
     ie = rospy.Publisher("/set_initial_estimate/update", InteractiveMarkerUpdate, queue_size=10)
+    # set_initial_estimate's poses: lidar3d dragged since the last save.
+    poses = rospy.Publisher("/set_initial_estimate/poses", SensorPoses, queue_size=1, latch=True)
+    sp = SensorPoses(sensors=["hand_camera", "lidar3d", "lidar2d"],
+                     parent_links=["ee_link", "tripod_top", "base_link"],
+                     child_links=["hand_camera_link", "lidar3d_base_link", "lidar2d_link"],
+                     changed_since_save=[False, True, False])
+    sp.header.stamp = rospy.Time.now()
+    sp.poses = [p.pose for p in (pose("hand_camera", "ee_link", 0.052, -0.013, 0.081, math.radians(12.5)),
+                                 pose("lidar3d", "tripod_top", 0.15, 0.2, 0.12), pose("lidar2d", "base_link", 0.3, 0.0, 0.2))]
+    poses.publish(sp)
     dl = rospy.Publisher("/data_labeler/update", InteractiveMarkerUpdate, queue_size=10)
     progress = rospy.Publisher("/calibrate/progress", OptimizationProgress, queue_size=100, latch=True)
     it = 0

@@ -38,6 +38,8 @@ public:
 Q_SIGNALS:
   /** @brief A line for the tab's status line (what is shown, or why not). */
   void status(const QString& text, bool error);
+  /** @brief The node now shows @p collection on its topics. */
+  void shownCollection(const QString& collection);
 
 private:
   void send(const QString& collection);

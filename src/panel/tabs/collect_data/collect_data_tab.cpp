@@ -1,5 +1,6 @@
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
 
+#include <QDockWidget>
 #include <QFile>
 #include <QFutureWatcher>
 #include <QGroupBox>
@@ -48,6 +49,13 @@ CollectDataTab::CollectDataTab(QWidget* parent)
   connect(tree_, &CollectionsTree::excludedChanged, this, &CollectDataTab::settingsChanged);
   viewer_ = new CollectionViewer(this);
   connect(viewer_, &CollectionViewer::status, this, &CollectDataTab::setStatus);
+  connect(viewer_, &CollectionViewer::shownCollection, this, [this]() {
+    // The layout's image displays of the selected collection share a dock tab with the live
+    // labelled images: bring them to the front (no-op outside RViz or without such displays).
+    for (QDockWidget* dock : window()->findChildren<QDockWidget*>())
+      if (dock->windowTitle().contains("(selected"))
+        dock->raise();
+  });
   feed_ = new DatasetFeed(backend_, this);
   connect(feed_, &DatasetFeed::updated, this, &CollectDataTab::onDatasetUpdate);
   connect(feed_, &DatasetFeed::failed, this,

@@ -68,6 +68,7 @@ void CollectionViewer::send(const QString& collection)
           shown_ = collection;
           if (collection.isEmpty())
             return;
+          Q_EMIT shownCollection(collection);
           Q_EMIT status(r.message.isEmpty()
                             ? QStringLiteral("Collection %1 shown in RViz (/collect_data/selected/*).").arg(collection)
                             : QStringLiteral("Collection %1: %2").arg(collection, r.message),
