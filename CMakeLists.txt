@@ -15,9 +15,10 @@ add_service_files(FILES
   SetSensorInteractiveMarker.srv
   SaveCollection.srv
   DeleteCollection.srv
-  GetDataset.srv)
-add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg)
-generate_messages(DEPENDENCIES std_msgs)
+  GetDataset.srv
+  ShowCollection.srv)
+add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg SensorPoses.msg Coverage.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs std_srvs visualization_msgs)
 

@@ -12,6 +12,8 @@ Interfaces:
   ``/set_initial_estimate/<sensor>/reset_pose``.
 - ``/set_initial_estimate/status`` (std_msgs/String, latched): the outcome of the last Save /
   Reset, menu click or service call, e.g. ``saved the initial estimate to PATH``.
+- ``/set_initial_estimate/poses`` (SensorPoses, latched): every sensor's current atomic transform
+  and whether it differs from the last saved one, after every change (typed, dragged, reset, saved).
 - TF: every atomic transform ``parent_link -> child_link`` on /tf at ``~rate`` Hz (default 20).
   robot_state_publisher must not publish those joints: the launch files give it the description
   with them made ``floating`` (``scripts/set_initial_estimate --floating-description``).
@@ -28,7 +30,7 @@ import threading
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Point
+from geometry_msgs.msg import Point, Pose
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from interactive_markers.menu_handler import MenuHandler
 from std_msgs.msg import ColorRGBA, String
@@ -36,6 +38,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback,
                                     Marker)
 
+from atom_rviz_calibration.msg import SensorPoses
 from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInteractiveMarkerResponse,
                                        SetSensorInteractiveMarker, SetSensorInteractiveMarkerResponse)
 
@@ -88,6 +91,7 @@ class SetInitialEstimateNode:
         self.rate = param("~rate", 20.0, minimum=0.1, unit="Hz")
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self.status_pub = rospy.Publisher("~status", String, queue_size=1, latch=True)
+        self.poses_pub = rospy.Publisher("~poses", SensorPoses, queue_size=1, latch=True)
         self.server = InteractiveMarkerServer("set_initial_estimate")
         self._make_menus()
         for s in self.poses.sensors:
@@ -108,6 +112,7 @@ class SetInitialEstimateNode:
         self._fb_sub = rospy.Subscriber("set_initial_estimate/feedback", InteractiveMarkerFeedback,
                                         self._check_feedback, queue_size=50)
         self.timer = rospy.Timer(rospy.Duration(1.0 / max(self.rate, 1.0)), self.broadcast)
+        self.publish_poses()
         anchored = self.cfg.get("anchored_sensor")
         rospy.loginfo("set_initial_estimate: markers for %s%s; saving to %s", ", ".join(self.poses.sensors),
                       f" (anchored sensor '{anchored}' has none)" if anchored else "", self.output)
@@ -215,7 +220,11 @@ class SetInitialEstimateNode:
                 rospy.logwarn("set_initial_estimate: ignoring pose update: %s", exc)
                 self._refresh([fb.marker_name] if fb.marker_name in self.poses.joints else None)
                 return
+            # the server stored the new pose as a pending update: send it, so every client's 6-DoF
+            # marker follows a pose typed in the panel (not only the one that dragged it)
+            self.server.applyChanges()
         self.broadcast()
+        self.publish_poses()
 
     def _answer(self, success, message):
         """Log and publish (latched ~status) the outcome of a Save / Reset; return it for a service."""
@@ -232,6 +241,7 @@ class SetInitialEstimateNode:
             except AtomError as exc:
                 return self._answer(False, f"not saved: {exc}")
             self.poses.mark_saved()
+        self.publish_poses()
         return self._answer(True, f"saved the initial estimate to {path}")
 
     def on_reset_all(self):
@@ -240,6 +250,7 @@ class SetInitialEstimateNode:
             self.poses.reset_all()
             self._refresh()
         self.broadcast()
+        self.publish_poses()
         return self._answer(True, "all sensors reset to their last saved poses")
 
     def on_reset(self, s):
@@ -248,6 +259,7 @@ class SetInitialEstimateNode:
             self.poses.reset(s)
             self._refresh([s])
         self.broadcast()
+        self.publish_poses()
         return self._answer(True, f"{s} reset to its last saved pose")
 
     # ------------------------------------------------------------------------------ services
@@ -269,6 +281,23 @@ class SetInitialEstimateNode:
             self._apply()
         return SetSensorInteractiveMarkerResponse(
             success=True, message=f"{s}: marker {'shown' if req.visible else 'hidden'}, scale {scale:g}")
+
+    def publish_poses(self):
+        """``~poses`` (latched): every sensor's current pose and whether it differs from the saved one."""
+        with self.lock:
+            msg = SensorPoses()
+            msg.header.stamp = rospy.Time.now()
+            for s in self.poses.sensors:
+                j = self.poses.joints[s]
+                T = self.poses.pose(s)
+                t, q = trans_quat_from_matrix(T)
+                msg.sensors.append(s)
+                msg.poses.append(trans_quat_to_pose(Pose(), t, q))
+                msg.parent_links.append(j.parent)
+                msg.child_links.append(j.child)
+                msg.changed_since_save.append(not np.allclose(T, self.poses.saved_pose(s), rtol=0.0, atol=1e-9))
+        if not rospy.is_shutdown():
+            self.poses_pub.publish(msg)
 
     # ------------------------------------------------------------------------------ TF
     def broadcast(self, event=None):
