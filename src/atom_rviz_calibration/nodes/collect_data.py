@@ -6,7 +6,9 @@ message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, 
 and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
+(``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
+:mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
@@ -43,6 +45,7 @@ from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
+from .collection_view import CollectionView
 from .node_main import load_node_config, path_param, run_node
 
 
@@ -124,6 +127,7 @@ class CollectDataNode:
     def __init__(self):
         self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
+        self.robot = robot
         world = self.cfg["world_link"]
         sensors = self.cfg["sensors"]
         self.output = path_param("~output", os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
@@ -170,6 +174,7 @@ class CollectDataNode:
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
                          rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save)]
+        self.view = CollectionView(self)
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
                       "= %s s; still: %g px / %g m per frame over %g s; auto_save %s", len(sensors), ", ".join(sensors),
@@ -302,6 +307,8 @@ class CollectDataNode:
             self._refresh_store()
         ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.view.changed()
         return ok, message
 
     def on_save(self, req):
@@ -314,6 +321,8 @@ class CollectDataNode:
     def on_delete(self, req):
         ok, message = self.collector.delete(req.collection_name)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.view.changed()
         return DeleteCollectionResponse(success=ok, message=message)
 
     def on_get(self, req):
