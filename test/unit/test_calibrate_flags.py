@@ -66,8 +66,8 @@ def test_describe_flags_prints_one_json_object_with_every_key():
     assert by_dest["noisy_initial_guess"]["default"] is None and len(by_dest["noisy_initial_guess"]["values"]) == 2
     assert by_dest["sample_residuals"]["type"] == "float"
     assert by_dest["results_file"]["values"][0]["path_mode"] == "save"
-    assert not {"ros_visualization", "show_images", "initial_pose_ghost", "phased_execution",
-                "all_joints_fixed"} & set(by_dest)
+    assert not {"show_images", "initial_pose_ghost", "phased_execution", "all_joints_fixed"} & set(by_dest)
+    assert by_dest["ros_visualization"]["type"] == "bool" and by_dest["ros_visualization"]["group"] == "output"
 
 
 def test_parser_has_exactly_the_defined_flags():
@@ -152,8 +152,8 @@ def test_the_real_command_refuses_in_one_line():
     proc = script("-json", "d.json", "-sr", "nan")
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.splitlines() == [proc.stderr.strip()] and "-sr (--sample_residuals)" in proc.stderr
-    proc = script("-json", "d.json", "-rv")
-    assert proc.returncode == 2 and proc.stderr.startswith("calibrate: -rv (--ros_visualization) is not supported: ")
+    proc = script("-json", "d.json", "-si")
+    assert proc.returncode == 2 and proc.stderr.startswith("calibrate: -si (--show_images) is not supported: ")
     proc = script("-sr", "0.5")  # -json missing
     assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1 and "-json" in proc.stderr
 
@@ -163,3 +163,21 @@ def test_good_values_are_converted():
                           "-nig", "0", "0", "-ssf", "", "-loss", "soft_l1"])
     assert (a.sample_residuals, a.sample_seed, a.f_scale, a.max_iterations) == (3.0, 0, 1.5, 1)
     assert a.noisy_initial_guess == [0.0, 0.0] and a.sensor_selection_function == "" and a.loss == "soft_l1"
+
+
+def test_ros_visualization_without_a_master_is_one_line_naming_the_flag(tmp_path):
+    from atom_rviz_calibration.demo.maker import make_dataset
+    paths = make_dataset(str(tmp_path / "d"), 3, seed=0, labels="perfect", side_files=False)
+    env_master = os.environ.get("ROS_MASTER_URI")
+    os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:9"  # nothing listens there
+    try:
+        proc = script("-json", paths["dataset"], "-rv", "-rf", str(tmp_path / "r.json"))
+    finally:
+        if env_master is None:
+            os.environ.pop("ROS_MASTER_URI")
+        else:
+            os.environ["ROS_MASTER_URI"] = env_master
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "-rv (--ros_visualization) needs" in lines[0], proc.stderr
+    assert "master" in lines[0] or "rospy" in lines[0]

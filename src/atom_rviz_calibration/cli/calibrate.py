@@ -3,7 +3,8 @@
 The flags of ATOM's calibrate plus a few newer ones, defined once in :mod:`.flags`. Selections
 (``-ssf`` / ``-csf``) go through the safe selection parser, never ``eval``. Progress is printed,
 and published latched on ``/calibrate/progress`` when a ROS master is up (:mod:`.progress`).
-SIGINT / SIGTERM stop the solver; the best iterate is still written.
+SIGINT / SIGTERM stop the solver; the best iterate is still written. With ``-rv`` every sensor's
+estimate is shown in RViz while it runs and for 2 s after (:mod:`..nodes.live_view`).
 Exit codes: 0 converged, 1 failed (solve failed / unobservable / export failed), 2 bad input,
 3 converged with gross residuals left (see optim.verdict), 4 internal error (a bug: one line, the
 results file still written), 130 stopped.
@@ -121,11 +122,47 @@ def _final(progress, status, message, it=0, total=0.0, rms=None, units=None, ela
               "elapsed": elapsed, "status": status, "message": message})
 
 
-def run(args, progress=None, stop=None):
-    """Run a calibration from parsed flags. Returns ``(exit_code, results dict)``."""
+class _View:
+    """``-rv``: the live view, started once the problem is built (None of it without the flag)."""
+
+    def __init__(self):
+        self.live = None
+
+    @staticmethod
+    def check():
+        """None, or the one-line reason why -rv cannot publish (no rospy, no master)."""
+        from ..nodes import live_view  # noqa: PLC0415 (rospy only with -rv)
+        return live_view.master_error()
+
+    def start(self, problem, state):
+        """Start publishing ``state``'s estimate."""
+        from ..nodes import live_view  # noqa: PLC0415
+        self.live = live_view.LiveView(problem)
+        self.live.update(state.A)
+
+    def progress(self, rec):
+        if self.live is not None and rec.get("state") is not None:
+            self.live.update(rec["state"].A)
+
+    def finish(self, state=None):
+        if self.live is not None:
+            self.live.finish(None if state is None else state.A)
+            self.live = None
+
+
+def run(args, progress=None, stop=None, view=None):
+    """Run a calibration from parsed flags. Returns ``(exit_code, results dict)``.
+
+    ``view`` (a :class:`_View`, with ``-rv``) is started once the problem is built and gets every
+    estimate; the caller calls its ``finish``.
+    """
     progress = progress or (lambda rec: None)
     try:
         dataset, folder, load_data = _load(args.json_file)
+        why = view.check() if view is not None else None
+        if why:
+            _final(progress, "failed", why)
+            return 2, failure_dict(why, code=2)
         options = options_from_args(args, dataset, folder)
         problem = build_problem(dataset, load_data, options)
         truth = read_truth(args.ground_truth, dataset) if args.ground_truth else None
@@ -144,12 +181,22 @@ def run(args, progress=None, stop=None):
             print(f"  additional transform {name}: {tf.parent} -> {tf.child}")
         for c, why in problem.dropped.items():
             print(f"  removed collection {c}: {why}")
+    state0 = initial_state(problem)
+    if view is not None:
+        view.start(problem, state0)
+        shown = progress
+
+        def progress(rec):  # noqa: F811 (the live view gets every estimate too)
+            shown(rec)
+            view.progress(rec)
     try:
-        outcome = calibrate(problem, initial_state(problem), progress=progress, should_stop=stop)
+        outcome = calibrate(problem, state0, progress=progress, should_stop=stop)
     except (UnobservableError, CalibrationError) as exc:
         _final(progress, "failed", str(exc))
         return 1, failure_dict(str(exc))
     problem, result = outcome.problem, outcome.result
+    if view is not None and view.live is not None:
+        view.live.update(result.state.A)
     cov, sigma2 = covariance(problem, evaluate(problem, result.state, jac=True), options.loss, options.f_scale)
     blocks = evaluate(problem, result.state, moments=False)  # every residual, for the tables
     outputs, errors, notes = _export(args, dataset, folder, problem, result.state)
@@ -207,8 +254,9 @@ def _main(argv, stopped):
     args = parse_args(argv)
     t0 = time.monotonic()
     progress = make_progress(args)
+    view = _View() if args.ros_visualization else None
     try:
-        code, res = run(args, progress=progress, stop=lambda: stopped["flag"])
+        code, res = run(args, progress=progress, stop=lambda: stopped["flag"], view=view)
     except Exception as exc:  # noqa: BLE001 - a bug: still one line, and the -rf file
         if args.verbose:
             traceback.print_exc()
@@ -237,6 +285,8 @@ def _main(argv, stopped):
     except OSError as exc:
         print(f"calibrate: {exc}", file=sys.stderr)
         code = code or 1
+    if view is not None:
+        view.finish()  # the final estimate stays on /tf for 2 s more, after the results are written
     return code
 
 

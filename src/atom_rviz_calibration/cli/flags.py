@@ -236,12 +236,14 @@ FLAGS = (
     F("-v", "--verbose", "output", "Print the problem (collections, sensors, removed collections) and "
       "the per-collection table."),
     F("-vo", "--view_optimization", "output", "Print one line per solver iteration."),
+    F("-rv", "--ros_visualization", "output", "While it runs and for 2 s after, publish every sensor's current "
+      "estimate on /tf as frame calibrated/<child_link> (parent: its parent_link) and axes with names on "
+      "/calibrate/markers; needs a running ROS master."),
 )
 
 # ATOM's flags that would do nothing here: refused with the reason.
-_NO_MARKERS = "calibrate publishes no visualisation markers; the panel's Calibration tab plots the progress"
+_NO_MARKERS = "calibrate draws no initial-pose ghost; -rv shows every sensor's frame as it is calibrated"
 UNSUPPORTED = (
-    ("-rv", "--ros_visualization", _NO_MARKERS),
     ("-si", "--show_images", "calibrate opens no image windows"),
     ("-ipg", "--initial_pose_ghost", _NO_MARKERS),
     ("-phased", "--phased_execution", "calibrate runs straight through; stop it with Ctrl-C or SIGTERM "
