@@ -12,6 +12,16 @@ printed there (diagnostics go to stderr). Commands::
     config_tool find PACKAGE     {"ok": true, "path": "<pkg>/calibration/config.yml"}
     config_tool schema           {"ok": true, "modalities": [...], "pattern_types": [...],
                                   "dictionaries": [...]} (the lists a config editor offers)
+    config_tool links PATH       {"ok": true, "links": [...], "joints": [{name, parent, child, type}]}
+                                 of the config's robot description
+    config_tool target PATH [--out DIR] [--dpi 300]
+                                 {"ok": true, "targets": [{name, type, pdf, png, width_mm, height_mm,
+                                  paper, dpi, caption}]}: every pattern at true scale (default DIR:
+                                  the config's folder)
+
+``save`` adds a sensor (or pattern, additional transform, joint) given as a whole mapping
+(``"sensors.new_cam": {...}``) and removes one set to null (``"sensors.old_cam": null``); the
+result is validated like any other change.
 
 Exit codes: 0 success, 1 invalid config on save, 2 unreadable / unparsable input, unknown package,
 bad arguments, 3 internal error. Failures are ``{"ok": false, "error": "..."}``.
@@ -20,11 +30,12 @@ import argparse
 import contextlib
 import json
 import math
+import os
 import sys
 import traceback
 
 from ..config import MAX_DEPTH, find_package_config, load_config, save_config, schema_lists, shape_problem
-from ..errors import ConfigError
+from ..errors import AtomError, ConfigError
 
 __all__ = ["main", "run"]
 
@@ -44,7 +55,33 @@ def _parser():
     for name, what in (("load", "PATH"), ("validate", "PATH"), ("save", "PATH"), ("find", "PACKAGE")):
         sub.add_parser(name).add_argument("target", metavar=what)
     sub.add_parser("schema")
+    sub.add_parser("links").add_argument("target", metavar="PATH")
+    t = sub.add_parser("target")
+    t.add_argument("target", metavar="PATH")
+    t.add_argument("--out", default=None, metavar="DIR")
+    t.add_argument("--dpi", default=300, type=int)
     return parser
+
+
+def _links(cfg):
+    """The description's links and joints (exit 2 when it cannot be read)."""
+    from ..geometry import load_description  # noqa: PLC0415
+    robot = load_description(cfg.data)[0]
+    joints = [{"name": j.name, "parent": j.parent, "child": j.child, "type": j.type} for j in robot.joints.values()]
+    return {"ok": True, "path": cfg.path, "links": list(robot.links), "joints": joints}
+
+
+def _targets(cfg, out, dpi):
+    from ..config.target import write_target  # noqa: PLC0415
+    from ..geometry import Pattern  # noqa: PLC0415
+    patterns = cfg.data.get("calibration_patterns") or {}
+    if not patterns:
+        raise _UsageError(f"{cfg.path}: calibration_patterns: no pattern to print")
+    bad = [p for p in cfg.problems if p.key.startswith("calibration_patterns")]
+    if bad:
+        raise _UsageError(f"{cfg.path}: fix the pattern first: {bad[0].key}: {bad[0].message}")
+    folder = out or os.path.dirname(os.path.abspath(cfg.path))
+    return {"ok": True, "targets": [write_target(Pattern(p, n), n, folder, dpi) for n, p in patterns.items()]}
 
 
 def _jsonable(value, depth=0):
@@ -109,12 +146,18 @@ def _run(argv, stdin):
                 return 2, {"ok": False, "error": "; ".join(p.message for p in exc.problems)}
         if args.command in ("load", "validate"):
             return 0, _loaded(load_config(args.target))
+        if args.command == "links":
+            return 0, _links(load_config(args.target))
+        if args.command == "target":
+            return 0, _targets(load_config(args.target), args.out, args.dpi)
         changes = _read_changes(stdin if stdin is not None else sys.stdin)
         cfg = load_config(args.target)
-    except ConfigError as exc:
+    except (ConfigError, _UsageError) as exc:
         return 2, {"ok": False, "error": str(exc)}
-    except _UsageError as exc:
+    except (AtomError, ValueError) as exc:  # a description that does not parse, a bad --dpi
         return 2, {"ok": False, "error": str(exc)}
+    except OSError as exc:
+        return 2, {"ok": False, "error": f"cannot write: {exc}"}
     try:
         save_config(cfg, changes=changes)
     except ConfigError as exc:

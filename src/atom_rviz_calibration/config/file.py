@@ -268,10 +268,26 @@ def _file_parts(dotted, value, version, singular):
     return parts, value
 
 
+#: The named collections whose entries a change may add (a mapping) or remove (``None``).
+REMOVABLE = ("sensors", "calibration_patterns", "additional_tfs", "joints")
+
+
+def _remove_entry(raw, dotted, parts):
+    section, name = parts
+    entries = raw.get(section)
+    if not isinstance(entries, dict) or name not in entries:
+        have = ", ".join(map(str, entries)) if isinstance(entries, dict) and entries else "none"
+        raise ConfigError(Problem(dotted, f"there is no '{name}' in {section} to remove (have: {have})"))
+    del entries[name]
+
+
 def apply_changes(raw, changes, version=3, singular=False):
     """Apply ``{dotted_key: value}`` (normalised keys, seconds) onto a round-trip mapping in place.
 
     Missing intermediate mappings are created; existing comments, key order and quoting are kept.
+    A whole entry of a named collection (``sensors.<name>``, ``calibration_patterns.<name>``,
+    ``additional_tfs.<name>``, ``joints.<name>``) set to ``None`` is removed; set to a mapping it is
+    added (or replaced). Either is then validated like any other change.
     For a version-2 file (``singular=True``) ``calibration_patterns.pattern_1.<k>`` is written to
     ``calibration_pattern.<k>`` and ``max_duration_between_msgs`` is converted to milliseconds.
 
@@ -282,6 +298,9 @@ def apply_changes(raw, changes, version=3, singular=False):
     """
     for dotted, value in (changes or {}).items():
         parts, value = _file_parts(dotted, value, version, singular)
+        if value is None and len(parts) == 2 and parts[0] in REMOVABLE:
+            _remove_entry(raw, dotted, parts)
+            continue
         node = raw
         for i, part in enumerate(parts[:-1]):
             child = node.get(part)

@@ -29,6 +29,7 @@ from atom_rviz_calibration.srv import ShowCollection, ShowCollectionResponse
 
 from ..collect import coverage as cov
 from ..collect import selected as sel
+from ..config import LIDAR_MODALITIES
 from ..dataset import load_sensor_data
 from ..errors import AtomError
 from ..geometry import transform_points
@@ -204,7 +205,7 @@ class CollectionView:
                 w, hh = int(info.get("width") or 640), int(info.get("height") or 480)
                 self._pub(f"~selected/{s}/image", Image).publish(
                     rc.numpy_to_image(np.zeros((hh, w, 3), np.uint8), "bgr8", h))
-            elif sd.get("modality") in ("lidar3d", "lidar2d"):
+            elif sd.get("modality") in LIDAR_MODALITIES:
                 self._pub(f"~selected/{s}/points", PointCloud2).publish(
                     rc.numpy_to_cloud(np.zeros((0, 3)), h, {"label": np.zeros(0, np.float32)}))
 
