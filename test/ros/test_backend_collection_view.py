@@ -5,6 +5,7 @@ coverage follows every save and delete.
 Saves are tried until 3 succeed (the simulator's arm must stand still). Limits: show_collection
 answers within 1.5 s; the coverage of N collections arrives within 30 s of the save.
 """
+import io
 import json
 import os
 import shutil
@@ -16,8 +17,10 @@ import unittest
 import rospy
 import rostest
 from sensor_msgs.msg import Image, PointCloud2
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from atom_rviz_calibration.cli.config_tool import run as config_tool
 from atom_rviz_calibration.msg import Coverage
 from atom_rviz_calibration.srv import DeleteCollection, GetDataset, SaveCollection, ShowCollection
 
@@ -142,6 +145,25 @@ class TestCollectionView(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         c = self.coverage.wait(lambda m: m.n_collections == 2)
         self.assertIsNotNone(c, "the coverage did not follow the delete")
+
+    def test_6_reload_config_applies_max_duration_live_and_names_what_needs_a_restart(self):
+        reload = rospy.ServiceProxy(f"{NS}/reload_config", Trigger)
+        original = rospy.get_param(f"{NS}/config")
+        path = os.path.join(rospy.get_param("~output"), "config_copy.yml")
+        try:
+            for changes, ok, words in (({"max_duration_between_msgs": 0.2}, True, "applied max_duration_between_msgs"),
+                                       ({"sensors.lidar2d.topic_name": "/other/scan"}, False,
+                                        "collect_data must be restarted to use the saved config: "
+                                        "sensors.lidar2d.topic_name changed")):
+                shutil.copy(original, path)
+                code, reply = config_tool(["save", path], stdin=io.StringIO(json.dumps({"changes": changes})))
+                self.assertEqual(code, 0, reply)
+                rospy.set_param(f"{NS}/config", path)
+                r = reload()
+                self.assertEqual(r.success, ok, r.message)
+                self.assertIn(words, r.message)
+        finally:
+            rospy.set_param(f"{NS}/config", original)
 
 
 if __name__ == "__main__":

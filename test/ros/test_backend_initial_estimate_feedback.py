@@ -3,7 +3,12 @@
 
 Tolerances: poses through messages 1e-6 m / 1e-6 (quaternion components); waits 5 s of wall clock.
 """
+import io
+import json
+import os
+import shutil
 import sys
+import tempfile
 import threading
 import time
 import unittest
@@ -13,6 +18,7 @@ import rostest
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerUpdate
 
+from atom_rviz_calibration.cli.config_tool import run as config_tool
 from atom_rviz_calibration.msg import SensorPoses
 
 NS = "/set_initial_estimate"
@@ -116,6 +122,34 @@ class TestFeedback(unittest.TestCase):
         got = self.wait_for(lambda: self.last_pose() if not self.last_pose()[1] else None)
         self.assertIsNotNone(got, "a reset was not published")
         self.assertTrue(self.near(got[0], saved))
+
+    def test_5_reload_config_says_what_changed_or_what_needs_a_restart(self):
+        reload = rospy.ServiceProxy(f"{NS}/reload_config", Trigger)
+        r = reload()
+        self.assertTrue(r.success, r.message)
+        self.assertIn("nothing changed", r.message)
+        original = rospy.get_param(f"{NS}/config")
+        work = tempfile.mkdtemp(prefix="atom_reload_ie_")
+        try:
+            for changes, ok, words in (({"sensors.lidar3d.topic_name": "/other/points"}, True,
+                                        "does not use sensors.lidar3d.topic_name"),
+                                       ({"anchored_sensor": "hand_camera"}, False, "anchored_sensor")):
+                path = os.path.join(work, "config.yml")
+                shutil.copy(original, path)
+                code, reply = config_tool(["save", path], stdin=io.StringIO(json.dumps({"changes": changes})))
+                self.assertEqual(code, 0, reply)
+                rospy.set_param(f"{NS}/config", path)
+                r = reload()
+                self.assertEqual(r.success, ok, r.message)
+                self.assertIn(words, r.message)
+            with open(path, "w") as f:
+                f.write("sensors: [")
+            r = reload()
+            self.assertFalse(r.success)
+            self.assertIn("cannot be used", r.message)
+        finally:
+            rospy.set_param(f"{NS}/config", original)
+            shutil.rmtree(work, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
 from std_msgs.msg import Header
-from std_srvs.srv import SetBool, SetBoolResponse
+from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 from atom_rviz_calibration.msg import CollectReadiness
@@ -41,6 +41,7 @@ from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionRespons
 from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
+from ..config.reload import COLLECT_DATA_LIVE, reload_answer
 from ..dataset import DatasetStore, sensor_entry
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
@@ -173,7 +174,8 @@ class CollectDataNode:
         self.services = [rospy.Service("~save_collection", SaveCollection, self.on_save),
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
-                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save)]
+                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save),
+                         rospy.Service("~reload_config", Trigger, self.on_reload)]
         self.view = CollectionView(self)
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
@@ -328,6 +330,29 @@ class CollectDataNode:
     def on_get(self, req):
         with self.collector.lock:
             return GetDatasetResponse(success=True, dataset_json=self.collector.store.to_json())
+
+    def on_reload(self, req):
+        """Re-read the saved config: apply what can change live (max_duration_between_msgs,
+        throttle), else say which keys need a restart."""
+        try:
+            new = load_node_config(rospy.get_param("~config"))
+        except AtomError as exc:
+            return TriggerResponse(False, "collect_data: the saved config cannot be used: "
+                                          + str(exc).replace("\n", "; "))
+        ok, message, applied = reload_answer("collect_data", self.cfg, new, live=COLLECT_DATA_LIVE)
+        if ok and applied:
+            with self.collector.lock:
+                self.collector.max_duration = new.get("max_duration_between_msgs")
+                for s, w in self.workers.items():
+                    t = new["sensors"][s].get("throttle")
+                    w.period = 1.0 / float(t) if t else 0.0
+                self.cfg = new
+                self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
+                                                    {n: p.to_json() for n, p in self.patterns.items()})
+        elif ok:
+            self.cfg = new
+        (rospy.loginfo if ok else rospy.logwarn)("%s", message)
+        return TriggerResponse(ok, message)
 
     def on_set_auto_save(self, req):
         self.auto_save = bool(req.data)

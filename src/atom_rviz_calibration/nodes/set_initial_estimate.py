@@ -12,6 +12,8 @@ Interfaces:
   ``/set_initial_estimate/<sensor>/reset_pose``.
 - ``/set_initial_estimate/status`` (std_msgs/String, latched): the outcome of the last Save /
   Reset, menu click or service call, e.g. ``saved the initial estimate to PATH``.
+- ``/set_initial_estimate/reload_config`` (std_srvs/Trigger): re-read the saved config; answers what
+  changed, or (success false) which keys need a restart of this node.
 - ``/set_initial_estimate/poses`` (SensorPoses, latched): every sensor's current atomic transform
   and whether it differs from the last saved one, after every change (typed, dragged, reset, saved).
 - TF: every atomic transform ``parent_link -> child_link`` on /tf at ``~rate`` Hz (default 20).
@@ -44,6 +46,7 @@ from atom_rviz_calibration.srv import (GetSensorInteractiveMarker, GetSensorInte
 
 from .. import estimate as ie
 from ..config import IMAGE_MODALITIES
+from ..config.reload import INITIAL_ESTIMATE_USES, reload_answer
 from ..errors import AtomError, ConfigError, Problem
 from ..geometry import load_description, trans_quat_from_matrix
 from .node_main import EXIT_BAD_INPUT, load_node_config, param, path_param, run_node
@@ -108,6 +111,7 @@ class SetInitialEstimateNode:
         self.services.append(rospy.Service("~save_poses", Trigger, lambda req: TriggerResponse(*self.on_save())))
         self.services.append(rospy.Service("~reset_all_poses", Trigger,
                                            lambda req: TriggerResponse(*self.on_reset_all())))
+        self.services.append(rospy.Service("~reload_config", Trigger, lambda req: TriggerResponse(*self.on_reload())))
         # the server silently drops feedback for unknown markers: say so
         self._fb_sub = rospy.Subscriber("set_initial_estimate/feedback", InteractiveMarkerFeedback,
                                         self._check_feedback, queue_size=50)
@@ -261,6 +265,19 @@ class SetInitialEstimateNode:
         self.broadcast()
         self.publish_poses()
         return self._answer(True, f"{s} reset to its last saved pose")
+
+    def on_reload(self):
+        """Re-read the saved config; ``(success, message)`` (false: what needs a restart)."""
+        try:
+            new = load_node_config(rospy.get_param("~config"))
+        except AtomError as exc:
+            return False, f"set_initial_estimate: the saved config cannot be used: {str(exc).replace(chr(10), '; ')}"
+        with self.lock:
+            ok, message, _ = reload_answer("set_initial_estimate", self.cfg, new, restart=INITIAL_ESTIMATE_USES)
+            if ok:
+                self.cfg = new
+        (rospy.loginfo if ok else rospy.logwarn)("%s", message)
+        return ok, message
 
     # ------------------------------------------------------------------------------ services
     def on_get(self, s):
