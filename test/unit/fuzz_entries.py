@@ -72,7 +72,7 @@ class Base:
             saved, calibrate.make_progress = calibrate.make_progress, lambda args: (lambda rec: None)
             try:
                 with quiet():
-                    calibrate.main(["-json", path, "-oj", os.path.join(self.calibrated, "dataset.json")])
+                    calibrate.main(["-json", path, "-jsf", "none", "-oj", os.path.join(self.calibrated, "dataset.json")])  # 3 collections cannot pin the joints
             finally:
                 calibrate.make_progress = saved
         self.calibrated_dataset = json.load(open(os.path.join(self.calibrated, "dataset.json")), parse_float=_rounded)

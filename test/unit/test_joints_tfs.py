@@ -105,7 +105,8 @@ def test_joint_type_and_axis_come_from_the_dataset_records_or_the_description():
     pb = build_problem(ds, lambda c, s: clouds[(c, s)], Options())   # no description needed
     assert pb.joints["elbow_joint"].type == "revolute" and np.allclose(pb.joints["elbow_joint"].axis, [0, 1, 0])
     ds, clouds, _, _ = make_arm_dataset(4, 0)
-    with pytest.raises(DatasetError, match="joint's type and axis are not in the dataset"):
+    ds["calibration_config"]["description_file"] = "/nonexistent/robot.urdf"   # nothing to read them from
+    with pytest.raises(DatasetError, match="joint's type and axis are not in the dataset.*/nonexistent/robot.urdf"):
         build_problem(ds, lambda c, s: clouds[(c, s)], Options())
     del ds["collections"]["002"]["joints"]["elbow_joint"]
     with pytest.raises(DatasetError, match=r"collections\.002\.joints\.elbow_joint\.position: missing"):
