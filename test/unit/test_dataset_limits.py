@@ -38,6 +38,12 @@ def refused(tmp_path, edit):
     (lambda d: d.update(calibration_config={"calibration_patterns": {"p": {"pattern_type": "charuco"}}}),
      "calibration_config.calibration_patterns.p.dimension"),
     (lambda d: d.update(calibration_config=[]), "calibration_config: expected an object"),
+    (lambda d: d.update(calibration_config={"joints": ["elbow_joint"]}), "calibration_config.joints: expected"),
+    (lambda d: d.update(calibration_config={"joints": {"elbow_joint": "position_bias"}}),
+     "calibration_config.joints.elbow_joint: expected {params_to_calibrate"),
+    (lambda d: d.update(calibration_config={"additional_tfs": {"mount": 3}}),
+     "calibration_config.additional_tfs.mount: expected {parent_link"),
+    (lambda d: d.update(calibration_config={"additional_tfs": "mount"}), "calibration_config.additional_tfs: expected"),
 ])
 def test_malformed_values_are_named(tmp_path, edit, words):
     assert words in refused(tmp_path, edit)

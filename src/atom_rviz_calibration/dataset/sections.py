@@ -116,6 +116,7 @@ def check_calibration_config(err, config):
         value = config.get(key)
         if value not in (None, "") and (not isinstance(value, str) or "\x00" in value):
             err.add(f"calibration_config.{key}", f"expected a name, got {got(value)}")
+    _check_joints_and_tfs(err, config)
     patterns = config.get("calibration_patterns")
     if patterns is None and "calibration_pattern" in config:
         patterns = {"pattern_1": config["calibration_pattern"]}
@@ -134,6 +135,35 @@ def check_calibration_config(err, config):
                                                         and key in optional):
                 continue
             err.add(f"calibration_config.{p.key}", p.message)
+
+
+def _is_name(value):
+    return isinstance(value, str) and bool(value) and "\x00" not in value
+
+
+def _check_joints_and_tfs(err, config):
+    """Errors of the ``joints`` and ``additional_tfs`` sections calibrate reads (their shapes)."""
+    joints = config.get("joints")
+    if joints is not None:
+        if not isinstance(joints, dict):
+            err.add("calibration_config.joints", f"expected {{joint: {{params_to_calibrate: [...]}}}}, got {got(joints)}")
+        else:
+            for name, entry in joints.items():
+                params = entry.get("params_to_calibrate") if isinstance(entry, dict) else None
+                if entry is not None and (not isinstance(entry, dict) or not (
+                        params is None or (isinstance(params, list) and all(_is_name(x) for x in params)))):
+                    err.add(f"calibration_config.joints.{name}",
+                            f"expected {{params_to_calibrate: [names]}}, got {got(entry)}")
+    tfs = config.get("additional_tfs")
+    if tfs is not None:
+        if not isinstance(tfs, dict):
+            err.add("calibration_config.additional_tfs", f"expected {{name: {{parent_link, child_link}}}}, got {got(tfs)}")
+        else:
+            for name, entry in tfs.items():
+                if not isinstance(entry, dict) or not _is_name(entry.get("parent_link")) or \
+                        not _is_name(entry.get("child_link")):
+                    err.add(f"calibration_config.additional_tfs.{name}",
+                            f"expected {{parent_link: frame, child_link: frame}}, got {got(entry)}")
 
 
 def check_scan(err, where, entry):
