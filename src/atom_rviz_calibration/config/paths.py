@@ -31,11 +31,19 @@ def find_package(name):
     try:
         import rospkg
     except ImportError:  # pragma: no cover - rospkg is installed on the target system
-        return _scan_ros_package_path(name)
+        return _scan_ros_package_path(name) or _own_source_tree(name)
     try:
         return rospkg.RosPack().get_path(name)
     except rospkg.ResourceNotFound:
-        return None
+        return _own_source_tree(name)
+
+
+def _own_source_tree(name):
+    """This package's source folder when ``name`` is this package and it runs from its sources
+    (``src/<module>``) outside a ROS workspace, so its own demo files resolve; else None."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    xml = os.path.join(root, "package.xml")
+    return root if os.path.isfile(xml) and _package_xml_name(xml) == name else None
 
 
 def _scan_ros_package_path(name, max_depth=5):
