@@ -10,29 +10,23 @@ import sys
 import time
 import unittest
 
+from xmlrpc.client import ServerProxy
+
 import rosgraph
-import rosnode
 import rospy
 import rostest
 from std_srvs.srv import Trigger
 
 from atom_rviz_calibration.srv import GetDataset
 
-try:
-    from xmlrpc.client import ServerProxy
-except ImportError:  # pragma: no cover
-    from xmlrpclib import ServerProxy
-
 
 def node_pid(name):
     """The process id of a running node, or None."""
     try:
-        uri = rosnode.get_api_uri(rosgraph.Master("/test"), name, skip_cache=True)
-        if not uri:
-            return None
+        uri = rosgraph.Master("/test").lookupNode(name)
         code, _, pid = ServerProxy(uri).getPid("/test")
         return pid if code == 1 else None
-    except (OSError, rosnode.ROSNodeIOException):
+    except (OSError, rosgraph.MasterError):
         return None
 
 

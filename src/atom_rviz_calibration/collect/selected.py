@@ -29,14 +29,15 @@ def _label(dataset, key, pname, sensor):
     return ((dataset["collections"][key].get("labels") or {}).get(pname) or {}).get(sensor) or {}
 
 
-def calibrated_dataset(dataset, results):
-    """A copy of ``dataset`` whose atomic transforms (every collection) are the results' ones.
+def calibrated_dataset(dataset, results, keys=None):
+    """A copy of ``dataset`` whose atomic transforms are the results' ones.
 
     ``results`` is calibrate's ``-rf`` JSON: ``sensors.<s>.transform`` {parent, child, trans, quat}.
-    Sensors without a transform in the results keep theirs.
+    Sensors without a transform in the results keep theirs. ``keys``: only these collections are
+    in the copy (default: all).
     """
     out = copy.copy(dataset)
-    out["collections"] = copy.deepcopy(dataset["collections"])
+    out["collections"] = {k: copy.deepcopy(c) for k, c in dataset["collections"].items() if keys is None or k in keys}
     for s, r in ((results or {}).get("sensors") or {}).items():
         tf = (r or {}).get("transform") or {}
         sd = dataset["sensors"].get(s)
@@ -141,8 +142,13 @@ def draw_points(img, uv, ranges):
     lo, hi = float(np.min(ranges)), float(np.max(ranges))
     level = np.uint8(255 - np.clip((ranges - lo) / max(hi - lo, 1e-6), 0, 1) * 255)
     colours = cv2.applyColorMap(level.reshape(-1, 1), cv2.COLORMAP_JET).reshape(-1, 3)
-    for (u, v), c in zip(uv, colours):
-        cv2.circle(img, (int(u), int(v)), 2, tuple(int(x) for x in c), -1)
+    h, w = img.shape[:2]
+    u, v = uv[:, 0].astype(int), uv[:, 1].astype(int)
+    order = np.argsort(-ranges)  # far first: near points are drawn over them
+    for du in (0, 1):  # 2 x 2 px dots
+        for dv in (0, 1):
+            uu, vv = np.clip(u + du, 0, w - 1), np.clip(v + dv, 0, h - 1)
+            img[vv[order], uu[order]] = colours[order]
     return img
 
 
@@ -157,10 +163,11 @@ def camera_view(dataset, load_data, key, camera, pattern, pname, T_world_pattern
         info = dataset["sensors"][camera].get("camera_info") or {}
         base = np.full((int(info.get("height") or 480), int(info.get("width") or 640), 3), 60, np.uint8)
         notes.append(f"no saved image ({exc})")
-    img = draw_detection(base, lab, pattern, "" if lab.get("detected") else "not detected in this collection")
-    for T_wl, pts in lidars:
+    base = np.ascontiguousarray(base[..., :3] if base.ndim == 3 else cv2.cvtColor(base, cv2.COLOR_GRAY2BGR)).copy()
+    for T_wl, pts in lidars:  # under the corners
         uv, rng = project_into(dataset, key, camera, T_wl, pts)
-        draw_points(img, uv, rng)
+        draw_points(base, uv, rng)
+    img = draw_detection(base, lab, pattern, "" if lab.get("detected") else "not detected in this collection")
     if T_world_pattern is not None and lab.get("detected") and lab.get("idxs"):
         ids, uv = camera_corners(lab, pattern, f"collections.{key}.labels.{pname}.{camera}")
         T_c_p = invert(sensor_pose(dataset, key, camera)) @ T_world_pattern
@@ -211,7 +218,7 @@ def view_collection(dataset, load_data, key, results=None, pattern_name=None):
     pats = dataset["calibration_config"]["calibration_patterns"]
     pname = pattern_name or next(iter(pats))
     pattern = Pattern(pats[pname], pname)
-    shown = calibrated_dataset(dataset, results) if results else dataset
+    shown = calibrated_dataset(dataset, results, [key]) if results else dataset
     col = dataset["collections"][key]
     T_wp, pose_from = pattern_pose(shown, key, pattern, pname)
     out = {"images": {}, "clouds": {}, "pattern": pattern, "pattern_name": pname, "T_world_pattern": T_wp,
