@@ -11,6 +11,7 @@
 
 The drawing and the numbers are in ``collect.selected`` and ``collect.coverage`` (pure).
 """
+import copy
 import json
 import math
 import threading
@@ -121,9 +122,19 @@ class CollectionView:
                 self.pubs[topic] = rospy.Publisher(topic, mtype, queue_size=1, latch=True)
             return self.pubs[topic]
 
-    def _snapshot(self):
+    def _snapshot(self, key=None):
+        """``(dataset copy, folder)``; with ``key`` only that collection is copied (and the keys kept),
+        so a show stays fast in a large dataset."""
         store = self.node.collector.store
-        return store.dataset, store.folder
+        live = getattr(store, "_dataset", None)
+        if key is None or live is None:
+            return store.dataset, store.folder
+        with store.lock:
+            out = {k: copy.deepcopy(v) for k, v in live.items() if k != "collections"}
+            cols = live["collections"]
+            found = resolve_key(key, list(cols))
+            out["collections"] = {k: (copy.deepcopy(c) if k == found else {}) for k, c in cols.items()}
+        return out, store.folder
 
     # ------------------------------------------------------------------------------ show_collection
     def on_show(self, req):
@@ -134,7 +145,7 @@ class CollectionView:
             return ShowCollectionResponse(success=False, message=f"show_collection failed: {exc}")
 
     def _show(self, req):
-        dataset, folder = self._snapshot()
+        dataset, folder = self._snapshot(req.collection_name.strip() or None)
         with self._lock:
             self._generation += 1
             gen = self._generation
