@@ -152,7 +152,7 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
     f = normal.cost(blocks, loss, k)
     history = [_record(problem, it0, blocks, t0, "starting" if it0 == 0 else "running", phase)]
     if progress:
-        progress(history[-1])
+        progress(dict(history[-1], state=state))  # the current estimate for live views (not kept in history)
     second = False  # robust losses: IRLS rows until the decrease stalls, then the second-order model
     ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k)
     warnings = []
@@ -201,7 +201,7 @@ def solve_once(problem, state, progress=None, should_stop=None, check_gauge=True
         shown = "running" if status is None or not final else status
         history.append(_record(problem, it, blocks, t0, shown, f"{phase}: {message}" if phase and message else message or phase))
         if progress:
-            progress(history[-1])
+            progress(dict(history[-1], state=state))
         if status is None:
             second = second or (loss != "linear" and decrease < STALL)
             ne = normal.build(blocks, lay.n_global, lay.n_local, loss, k, second)
