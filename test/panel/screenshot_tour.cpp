@@ -1,10 +1,12 @@
 // RViz itself (the same start-up as the rviz executable) plus a screenshot tour of the
 // "ATOM Calibration" panel, for test/ros/panel_screenshots.test and the docs: once the panel's
 // config has loaded, each tab is shown in turn and saved as panel_<n>_<tab>.png (the panel) and
-// rviz_<n>_<tab>.png (the screen) into $ATOM_PANEL_SCREENSHOT_DIR; then collection 004 selected in
+// rviz_<n>_<tab>.png (the screen) into $ATOM_PANEL_SCREENSHOT_DIR; then collection 004 (or the last) selected in
 // the Collect Data tree (4_collect_data_selected). The panel itself knows
 // nothing of this: the tour finds it among RViz's widgets.
 #include <QApplication>
+
+#include <algorithm>
 #include <QDir>
 #include <QDockWidget>
 #include <QElapsedTimer>
@@ -44,16 +46,17 @@ void saveShots(QWidget* panel, const QString& dir, const QString& stem)
            panel_ok ? "ok" : "FAILED", screen_file.toStdString().c_str(), screen_ok ? "ok" : "FAILED");
 }
 
-/** After the tabs: a collection selected in the Collect Data tree (the panel shows it in RViz). */
+/** After the tabs: a collection selected in the Collect Data tree (the fifth, or the last; the panel shows it in RViz). */
 void views(QWidget* panel, QTabWidget* tabs, const QString& dir)
 {
   tabs->setCurrentIndex(2);
   if (auto* tree = panel->findChild<QTreeWidget*>("collectionsTree"))
-    if (tree->topLevelItemCount() > 4)
+    if (tree->topLevelItemCount() > 0)
     {
+      QTreeWidgetItem* item = tree->topLevelItem(std::min(4, tree->topLevelItemCount() - 1));
       tree->setFocus();
-      tree->setCurrentItem(tree->topLevelItem(4));
-      tree->scrollToItem(tree->topLevelItem(4));
+      tree->setCurrentItem(item);
+      tree->scrollToItem(item);
     }
   QTimer::singleShot(3 * kSettleMs, tabs, [panel, tabs, dir]() {
     saveShots(panel, dir, "4_collect_data_selected");

@@ -114,6 +114,7 @@ private:
   QString selected_;
   QString pending_selection_;  // from the .rviz config, applied once the sensor exists
   bool trigger_pending_ = false;  // a Save / Reset call is in flight
+  bool restoring_ = false;        // setConfig() selects the kept sensor again
   bool hint_shown_ = false;  // the status shows a state hint (not running / waiting) to replace when it clears
   bool ros_ready_ = false;
 };

@@ -113,9 +113,14 @@ void InitialEstimateTab::setConfig(const ConfigSummary& summary)
   for (int r = 0; r < summary.sensors.size(); ++r)
     addRow(r, summary.sensors[r]);
   onChangedSensors(poses_->changed());
+  const QString was = selected_;
   selected_.clear();
+  restoring_ = true;  // choosing the kept sensor again is no change of the layout
   selectSensor(rows_.contains(keep) ? keep : QString());
   onSelectionChanged();
+  restoring_ = false;
+  if (selected_ != was && !was.isEmpty())
+    Q_EMIT settingsChanged();
   if (backend_->available())
     fetchMarkerSettings();
   updateEnabled();
@@ -193,7 +198,8 @@ void InitialEstimateTab::onSelectionChanged()
       QStringLiteral("Selected sensor: <b>%1</b>").arg(sensor.isEmpty() ? QStringLiteral("(none)") : sensor.toHtmlEscaped()));
   showPose();
   updateEnabled();
-  Q_EMIT settingsChanged();
+  if (!restoring_)
+    Q_EMIT settingsChanged();
 }
 
 bool InitialEstimateTab::poseKnown(const QString& sensor) const
