@@ -146,6 +146,9 @@ void ReadinessView::apply(const ReadinessMsg& m)
       dot->setObjectName("light_" + s);
       auto* name = new QLabel(s, group_);
       why = new QLabel(group_);
+      // A long reason is cut at the panel's edge (the tooltip has it whole) rather than widening
+      // the tab past the dock.
+      why->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
       why->setObjectName("reason_" + s);
       why->setTextInteractionFlags(Qt::TextSelectableByMouse);
       grid_->addWidget(dot, row, 0);
