@@ -21,7 +21,7 @@
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
 #include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
 #include "atom_rviz_calibration/tabs/collect_data/coverage_view.h"
-#include "atom_rviz_calibration/tabs/collect_data/results_marks.h"
+#include "atom_rviz_calibration/common/results_marks.h"
 #include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
 #include "atom_rviz_calibration/tabs/initial_estimate/sensor_poses_feed.h"
 #include "panel_fakes.h"

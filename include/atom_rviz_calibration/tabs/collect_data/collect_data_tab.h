@@ -16,7 +16,7 @@
 #include "atom_rviz_calibration/common/dataset_summary.h"
 #include "atom_rviz_calibration/common/panel_types.h"
 #include "atom_rviz_calibration/tabs/collect_data/dataset_feed.h"
-#include "atom_rviz_calibration/tabs/collect_data/results_marks.h"
+#include "atom_rviz_calibration/common/results_marks.h"
 
 namespace Ui
 {

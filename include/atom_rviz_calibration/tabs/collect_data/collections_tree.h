@@ -33,6 +33,8 @@ class CollectionsTree : public QObject
 public:
   /** Longest slice of item making per event-loop turn (ms). */
   static constexpr int kSliceMs = 12;
+  /** At most this many items made per slice (adding them to the view costs time after the slice). */
+  static constexpr int kMaxPerSlice = 250;
 
   explicit CollectionsTree(QTreeWidget* tree, QObject* parent = nullptr);
 

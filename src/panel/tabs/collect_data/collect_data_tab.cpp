@@ -19,7 +19,7 @@
 #include "atom_rviz_calibration/tabs/collect_data/collection_viewer.h"
 #include "atom_rviz_calibration/tabs/collect_data/collections_tree.h"
 #include "atom_rviz_calibration/tabs/collect_data/coverage_view.h"
-#include "atom_rviz_calibration/tabs/collect_data/results_marks.h"
+#include "atom_rviz_calibration/common/results_marks.h"
 #include "atom_rviz_calibration/tabs/collect_data/readiness_view.h"
 #include "ui_collect_data_tab.h"
 

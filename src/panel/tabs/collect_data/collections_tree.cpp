@@ -179,7 +179,7 @@ void CollectionsTree::renderSlice()
   const QSignalBlocker block(tree_);
   QList<QTreeWidgetItem*> at_end;  // new items after every made one: added in one go
   int done = 0;
-  while (done < pending_.size() && (done % 10 != 0 || clock.elapsed() < kSliceMs))
+  while (done < pending_.size() && done < kMaxPerSlice && (done % 10 != 0 || clock.elapsed() < kSliceMs))
   {
     const QString name = pending_[done++];
     pending_set_.remove(name);

@@ -1,4 +1,4 @@
-#include "atom_rviz_calibration/tabs/collect_data/results_marks.h"
+#include "atom_rviz_calibration/common/results_marks.h"
 
 #include <QJsonArray>
 #include <QJsonDocument>
