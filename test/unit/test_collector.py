@@ -6,6 +6,7 @@ noise); LiDAR board points precision and recall >= 0.95 (1 cm range noise, seed 
 """
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -19,6 +20,7 @@ from atom_rviz_calibration import collect as col
 from atom_rviz_calibration.dataset import DatasetStore, load_dataset, sensor_entry
 from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.config import demo_config
+from atom_rviz_calibration.demo.depthcam import DepthRenderer
 from atom_rviz_calibration.demo.lidar import LIDAR2D
 from atom_rviz_calibration.demo.scenario import scenario
 from atom_rviz_calibration.demo.sim import DemoSim
@@ -39,7 +41,7 @@ def observations(stop, stamp=100.0, rng=None, dt=None):
     rng = rng or np.random.default_rng(0)
     dt = dt or {}
     out = {}
-    for s in ("hand_camera", "world_camera"):
+    for s in ("hand_camera", "world_camera", "rgbd_rgb"):
         K, D, _, _ = robot.camera_matrix(s)
         img = SIM.image(s, stop.joints, stop.T_world_pattern, 2.0, rng)
         t = stamp + dt.get(s, 0.0)
@@ -58,6 +60,11 @@ def observations(stop, stamp=100.0, rng=None, dt=None):
     out["lidar2d"] = col.Observation("lidar2d", t, scan["header"], {
         "scan": scan, "ranges": ranges, "angle_min": LIDAR2D["angle_min"],
         "angle_increment": LIDAR2D["angle_increment"], "range_max": LIDAR2D["range_max"], "on_board": sc["on_board"]})
+    z, on_board = SIM.depth("rgbd_depth", stop.joints, stop.T_world_pattern)
+    t = stamp + dt.get("rgbd_depth", 0.0)
+    out["rgbd_depth"] = col.Observation("rgbd_depth", t, _header(t, SENSORS["rgbd_depth"]["link"]), {
+        "image": DepthRenderer.noisy_mm(z, robot.DEPTH_NOISE_AT_1M, rng), "encoding": "16UC1",
+        "K": robot.camera_matrix("rgbd_depth")[0], "D": None, "on_board": on_board})
     return out
 
 
@@ -101,7 +108,7 @@ def test_labels_match_the_simulator_truth(tmp_path, k):
     stop = STOPS[k]
     c = make_collector(tmp_path)
     obs = observations(stop, rng=np.random.default_rng(k))
-    for s in ("hand_camera", "world_camera"):
+    for s in ("hand_camera", "world_camera", "rgbd_rgb"):
         lab = c.label(obs[s]).labels["pattern_1"]
         uv, ok = SIM.exact_corners(s, stop.joints, stop.T_world_pattern)
         assert lab["detected"], s
@@ -255,19 +262,32 @@ def test_the_2d_scan_sees_the_board_in_some_stops():
     assert seen >= 2, seen
 
 
-def test_depth_images_are_stored_unlabelled(tmp_path):
-    sensors = {"depth_cam": {"link": "d", "parent_link": "world", "child_link": "d", "topic_name": "/depth/image",
-                             "modality": "depth"}}
-    section = {"depth_cam": sensor_entry("depth_cam", "depth", "d", "world", "d", "/depth/image", [])}
-    c = col.Collector(sensors, PATTERNS, 0.5, DatasetStore(str(tmp_path), CFG, section), {"depth_cam": [("world", "d")]})
-    depth = np.full((4, 6), 1500, np.uint16)
-    c.update(c.label(col.Observation("depth_cam", 5.0, _header(5.0, "d"), {"image": depth, "encoding": "16UC1"})))
+def test_depth_images_are_labelled_from_their_seed_and_stored(tmp_path):
+    """A depth camera alone: labelled from its seed (which then follows the board), saved as a
+    16UC1 PNG with ATOM's pixel-index labels; without its camera matrix labelling says so."""
+    sensors = {"rgbd_depth": SENSORS["rgbd_depth"]}
+    section = {"rgbd_depth": sensor_entry("rgbd_depth", "depth", "d", "rgbd_link", "rgbd_depth_link", "/d", [])}
+    c = col.Collector(sensors, PATTERNS, 0.5, DatasetStore(str(tmp_path), CFG, section),
+                      {"rgbd_depth": [("world", "rgbd_depth_optical_frame")]})
+    assert c.seeds["rgbd_depth"].tolist() == list(col.collector.DEFAULT_DEPTH_SEED)
+    obs = observations(STOPS[0], stamp=5.0)["rgbd_depth"]
+    item = c.label(obs)
+    label = item.labels["pattern_1"]
+    assert label["detected"] and set(label["idxs_limit_points"]) <= set(label["idxs"])
+    assert np.all(obs.payload["on_board"].ravel()[label["idxs"]])
+    centre = SIM.board_centre("rgbd_depth", STOPS[0].joints, STOPS[0].T_world_pattern)
+    assert np.linalg.norm(c.seeds["rgbd_depth"] - centre) < 0.05  # the seed moved to the board's centre
+    for t in (5.0, 5.2, 5.4, 5.6):  # still over the stillness window
+        c.update(c.label(observations(STOPS[0], stamp=t, rng=np.random.default_rng(int(t * 10)))["rgbd_depth"]))
     ok, msg = c.save(lambda *a, **k: ([0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]), {})
-    assert ok and msg == "saved collection 000 at t = 5.000 s (depth_cam: not detected)", msg
+    assert ok and re.fullmatch(r"saved collection 000 at t = 5.600 s \(rgbd_depth: \d+ points\)", msg), msg
     d = load_dataset(os.path.join(tmp_path, "dataset.json"), check_files=True)
-    assert d["collections"]["000"]["data"]["depth_cam"]["encoding"] == "16UC1"
-    assert d["collections"]["000"]["labels"]["pattern_1"]["depth_cam"] == {"detected": False, "idxs": [],
-                                                                          "idxs_limit_points": []}
+    assert d["collections"]["000"]["data"]["rgbd_depth"]["encoding"] == "16UC1"
+    assert d["collections"]["000"]["labels"]["pattern_1"]["rgbd_depth"]["detected"]
+    with pytest.raises(col.LabellingError, match="camera matrix"):
+        c.label(col.Observation("rgbd_depth", 6.0, obs.header, dict(obs.payload, K=None)))
+    with pytest.raises(col.CollectError, match="not a LiDAR or depth sensor"):
+        c.set_seed("hand_camera", [0, 0, 1])
 
 
 def test_time_jumping_back_drops_the_other_sensors_messages(tmp_path):

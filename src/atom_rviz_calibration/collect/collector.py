@@ -19,6 +19,7 @@ from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
 from ..errors import AtomError, CollectError, DatasetError
 from .buffer import Frame, FrameBuffer
 from .labelling.camera import detect_corners
+from .labelling.depth import label_depth
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
 from .orientation import cross_check, turned
@@ -27,6 +28,10 @@ from .still import detection, judge
 
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
+#: Default depth-camera seed (optical frame: 2 m along the optical axis).
+DEFAULT_DEPTH_SEED = (0.0, 0.0, 2.0)
+#: Modalities labelled from a seed point (the ``data_labeler`` markers).
+SEEDED_MODALITIES = tuple(LIDAR_MODALITIES) + ("depth",)
 
 
 class Observation:
@@ -108,14 +113,15 @@ class Collector:
         self.label_wait = float(label_wait)
         self.lock = threading.Lock()        # serialises saves and deletes
         self.frames = FrameBuffer(list(sensors), max_frames, max_span)
-        self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
-                      if c["modality"] in LIDAR_MODALITIES}
+        self.seeds = {s: np.array(DEFAULT_DEPTH_SEED if c["modality"] == "depth" else DEFAULT_SEED, dtype=float)
+                      for s, c in sensors.items() if c["modality"] in SEEDED_MODALITIES}
 
     # ------------------------------------------------------------------------------ labelling
     def set_seed(self, sensor, xyz):
-        """Move ``sensor``'s LiDAR seed to ``xyz`` (3,) metres, its data frame."""
+        """Move ``sensor``'s (LiDAR or depth camera) seed to ``xyz`` (3,) metres, its data frame."""
         if sensor not in self.seeds:
-            raise CollectError(f"'{sensor}' is not a LiDAR sensor (LiDARs: {', '.join(self.seeds) or 'none'})")
+            raise CollectError(f"'{sensor}' is not a LiDAR or depth sensor (seeded sensors: "
+                               f"{', '.join(self.seeds) or 'none'})")
         xyz = np.asarray(xyz, dtype=float).ravel()
         if xyz.shape != (3,) or not np.all(np.isfinite(xyz)):
             raise CollectError(f"seed of '{sensor}' must be 3 finite numbers, got {xyz.tolist()}")
@@ -145,10 +151,12 @@ class Collector:
                 r = label_scan(p["ranges"], p["angle_min"], p["angle_increment"], self.seeds[obs.sensor],
                                pattern, range_max=p.get("range_max"))
                 labels[name] = {k: r[k] for k in ("detected", "idxs", "idxs_limit_points")}
-            else:  # depth: stored, not labelled by this package yet
-                r = {"detected": False}
-                labels[name] = {"detected": False, "idxs": [], "idxs_limit_points": []}
-            if modality in LIDAR_MODALITIES and r.get("detected"):
+            else:  # depth
+                r = label_depth(p["image"], p.get("K"), self.seeds[obs.sensor], pattern)
+                labels[name] = {k: r[k] for k in ("detected", "idxs", "idxs_limit_points")}
+                if r["reason"]:
+                    extra["reasons"][name] = r["reason"]
+            if modality in SEEDED_MODALITIES and r.get("detected"):
                 extra["centre"] = np.asarray(r["centre"], dtype=float)[:3]
                 self.seeds[obs.sensor] = extra["centre"].copy()
         return Labelled(obs, labels, extra)

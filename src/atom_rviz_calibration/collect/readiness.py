@@ -19,7 +19,7 @@ from ..config import LIDAR_MODALITIES
 from .buffer import match
 from .still import STILL_M, STILL_PX, STILL_WINDOW, detection, judge
 
-LABELLED_MODALITIES = ("rgb",) + tuple(LIDAR_MODALITIES)
+LABELLED_MODALITIES = ("rgb", "depth") + tuple(LIDAR_MODALITIES)
 
 
 class Tolerances:

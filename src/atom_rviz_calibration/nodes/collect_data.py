@@ -6,7 +6,7 @@ message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, 
 and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR and depth camera, in its data frame). Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
@@ -261,6 +261,8 @@ class CollectDataNode:
         header = Header(frame_id=h.get("frame_id", ""))
         header.stamp = rospy.Time.from_sec(item.stamp)
         if modality in IMAGE_MODALITIES:
+            if modality == "depth":  # seeded like a LiDAR: its marker follows the board
+                self._follow_seed(s)
             if self.pubs[s].get_num_connections() and modality == "rgb":
                 img = draw_detection(item.obs.payload["image"], label, self.patterns[name],
                                      item.extra.get("reasons", {}).get(name, ""))
