@@ -47,6 +47,21 @@ sensors:
     topic_name: "/lidar2d/scan"
     modality: "lidar2d"
     throttle: 5
+  # the RGB-D camera: its colour and depth images are two sensors, each with its own mount
+  rgbd_rgb:
+    link: "rgbd_rgb_optical_frame"
+    parent_link: "rgbd_link"
+    child_link: "rgbd_rgb_link"
+    topic_name: "/rgbd/rgb/image_raw"
+    modality: "rgb"
+    throttle: 5
+  rgbd_depth:
+    link: "rgbd_depth_optical_frame"
+    parent_link: "rgbd_link"
+    child_link: "rgbd_depth_link"
+    topic_name: "/rgbd/depth/image_raw"
+    modality: "depth"
+    throttle: 5
 
 # Extra transforms to calibrate too, each a parent -> child transform of the description (none for
 # the demo; make_demo_dataset --scenario held calibrates the mount of a board held by the arm).

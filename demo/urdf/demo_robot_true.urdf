@@ -175,4 +175,40 @@
     <child link="lidar2d_link"/>
     <origin xyz="0.343535065757 -0.0351198244908 0.417347507226" rpy="0.00957804764719 0.0130319203536 -0.0355046567303"/>
   </joint>
+  <link name="rgbd_link">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.03 0.18 0.03"/></geometry>
+      <material name="rgbd_link_colour"><color rgba="0.15 0.15 0.15 1"/></material>
+    </visual>
+  </link>
+  <joint name="rgbd_mount_joint" type="fixed">
+    <parent link="tripod_top"/>
+    <child link="rgbd_link"/>
+    <origin xyz="0.05 0 -0.1" rpy="0 0.265 -0.573"/>
+  </joint>
+  <link name="rgbd_rgb_link"/>
+  <joint name="rgbd_rgb_joint" type="fixed">
+    <parent link="rgbd_link"/>
+    <child link="rgbd_rgb_link"/>
+    <origin xyz="0.022636989827 0.0217148207309 -0.00384247147854" rpy="-0.0316900199453 0.00492997070365 0.0274822679555"/>
+  </joint>
+  <link name="rgbd_rgb_optical_frame"/>
+  <joint name="rgbd_rgb_optical_joint" type="fixed">
+    <parent link="rgbd_rgb_link"/>
+    <child link="rgbd_rgb_optical_frame"/>
+    <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
+  </joint>
+  <link name="rgbd_depth_link"/>
+  <joint name="rgbd_depth_joint" type="fixed">
+    <parent link="rgbd_link"/>
+    <child link="rgbd_depth_link"/>
+    <origin xyz="0.0127969677434 -0.0353876748401 -0.0343221963434" rpy="0.0585992986576 0.0311543596641 0.0103992663162"/>
+  </joint>
+  <link name="rgbd_depth_optical_frame"/>
+  <joint name="rgbd_depth_optical_joint" type="fixed">
+    <parent link="rgbd_depth_link"/>
+    <child link="rgbd_depth_optical_frame"/>
+    <origin xyz="0 0 0" rpy="-1.57079632679 0 -1.57079632679"/>
+  </joint>
 </robot>

@@ -122,7 +122,7 @@ def test_the_headless_demo_runs_from_the_install_space(install_space, tmp_path):
         results = json.load(f)  # calibrate's -rf file: read the figures, not the printed table
     assert results["verdict"] == "converged", results["status"]
     sensors = results["sensors"]
-    assert set(sensors) == {"hand_camera", "world_camera", "lidar3d", "lidar2d"}, text[-3000:]
+    assert set(sensors) == {"hand_camera", "world_camera", "lidar3d", "lidar2d", "rgbd_rgb", "rgbd_depth"}, text[-3000:]
     for name, s in sensors.items():
         err_t, err_r = s["error_translation_mm"], s["error_rotation_deg"]
         print(f"install-space demo: {name}: error {err_t:.3f} mm, {err_r:.4f} deg")

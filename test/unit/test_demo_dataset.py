@@ -43,7 +43,7 @@ def test_layout_and_transforms(detect_ds):
         gt = json.load(f)
     folder = os.path.dirname(detect_ds["dataset"])
     assert ds["_metadata"]["version"] == "3.0" and list(ds["collections"]) == ["000", "001", "002", "003"]
-    assert set(ds["sensors"]) == {"hand_camera", "world_camera", "lidar3d", "lidar2d"}
+    assert set(ds["sensors"]) == {"hand_camera", "world_camera", "lidar3d", "lidar2d", "rgbd_rgb", "rgbd_depth"}
     cam = ds["sensors"]["hand_camera"]
     assert cam["camera_info"]["width"] == 640 and len(cam["camera_info"]["K"]) == 9
     assert cam["chain"][0]["parent"] == "world" and cam["chain"][-1]["child"] == cam["parent"]

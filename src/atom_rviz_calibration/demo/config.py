@@ -35,8 +35,10 @@ class DemoError(AtomError, ValueError):
 
 
 TOPICS = {"hand_camera": "/hand_camera/image_raw", "world_camera": "/world_camera/image_raw",
-          "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan"}
-SENSOR_MODALITY = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d"}
+          "lidar3d": "/lidar3d/points", "lidar2d": "/lidar2d/scan", "rgbd_rgb": "/rgbd/rgb/image_raw",
+          "rgbd_depth": "/rgbd/depth/image_raw"}
+SENSOR_MODALITY = {"hand_camera": "rgb", "world_camera": "rgb", "lidar3d": "lidar3d", "lidar2d": "lidar2d",
+                   "rgbd_rgb": "rgb", "rgbd_depth": "depth"}
 
 PATTERN_1 = {"link": "pattern_link", "parent_link": "world", "fixed": False, "pattern_type": "charuco",
              "dictionary": "DICT_4X4_100", "mesh_file": None, "border_size": {"x": 0.08, "y": 0.08},

@@ -10,7 +10,10 @@ and never include the pattern. Labels:
   ``atom_rviz_calibration.collect.labelling`` (what collect_data does);
 - ``perfect``: no rendering: exact projections of the true corners + Gaussian pixel noise of
   ``image_noise`` px (ChArUco: corners in view, >= 6; chessboard: all or none), and the board's
-  exact ray hits (with range noise) as the cloud, every point labelled.
+  exact ray hits (with range noise) as the cloud, every point labelled; the depth camera sees the
+  board alone (with its depth noise) and its pixels are labelled from the ray caster's truth.
+
+Depth images (16UC1 millimetres, PNG side files) are always written: their labels index into them.
 
 Same arguments, same bytes. Pure Python; never imports rospy.
 """
@@ -25,11 +28,13 @@ import numpy as np
 from ..collect.labelling import MIN_CHARUCO_CORNERS, detect_corners, label_cloud, label_scan
 from ..collect.labelling import lidar2d as lab2d
 from ..collect.labelling import lidar3d as lab3d
+from ..collect.labelling import depth as labd
 from ..config import PATTERN_TYPES
 from ..dataset import collection_key, save_dataset, sensor_entry, write_image, write_pcd
 from ..fileio import atomic_write_bytes
 from . import robot
 from .config import CONFIG_FILE, DemoError, demo_config
+from .depthcam import DepthRenderer
 from .lidar import LIDAR2D
 from . import held
 from .scenario import scenario as scenario_stops
@@ -51,7 +56,7 @@ def _sensors_entry(sim, cfg):
         c = cfg["sensors"][s]
         chain = [(j.parent, j.child) for j in sim.nominal.chain(cfg["world_link"], c["link"])]
         out[s] = sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"], c["topic_name"], chain,
-                              robot.camera_info_dict(s) if s in robot.CAMERAS else None)
+                              robot.camera_info_dict(s) if s in robot.CAMERAS or s in robot.DEPTH_CAMERAS else None)
     return out
 
 
@@ -107,6 +112,24 @@ def _lidar3d(sim, i, stop, labels, range_noise, rng):
     return data, label, fields
 
 
+def _depth(sim, s, i, stop, labels, depth_noise, rng):
+    """``(data, label, image)``: the uint16 millimetre image is for its PNG side file."""
+    K, _, w, h = robot.camera_matrix(s)
+    z, on_board = sim.depth(s, stop.joints, stop.T_world_pattern, board_only=labels == "perfect")
+    img = DepthRenderer.noisy_mm(z, depth_noise, rng)
+    data = {"header": _header(i, robot.SENSOR_FRAMES[s][0]), "height": h, "width": w, "encoding": "16UC1",
+            "is_bigendian": 0, "step": 2 * w, "data_file": f"{s}_{collection_key(i)}.png"}
+    if labels == "detect":
+        seed = sim.board_centre(s, stop.joints, stop.T_world_pattern) + rng.normal(0, 0.05, 3)
+        lab = labd.label_depth(img, K, seed, sim.pattern)
+        return data, {k: lab[k] for k in ("detected", "idxs", "idxs_limit_points")}, img
+    on_board &= img > 0
+    if on_board.sum() < labd.MIN_POINTS:  # the same acceptance rule as the labeller
+        return data, {"detected": False, "idxs": [], "idxs_limit_points": []}, img
+    idxs, limits = labd.labels_from_mask(on_board)
+    return data, {"detected": True, "idxs": [int(v) for v in idxs], "idxs_limit_points": [int(v) for v in limits]}, img
+
+
 def _lidar2d(sim, i, stop, labels, range_noise, rng):
     scan = sim.scan(stop.joints, stop.T_world_pattern, range_noise, rng)
     ranges = scan["ranges"].astype(float)
@@ -130,11 +153,13 @@ def _lidar2d(sim, i, stop, labels, range_noise, rng):
 
 
 def collection(sim, i, stop, seed, labels="perfect", image_noise=0.5, range_noise=0.01, pixel_noise=2.0, folder=None,
-               side_files=False, sensors=SENSORS):
+               side_files=False, sensors=SENSORS, depth_noise=robot.DEPTH_NOISE_AT_1M):
     """One collection of stop ``i``: ``(entry, clouds)``, ``entry`` its dataset.json record (the
     nominal transforms at the recorded joint positions, the labels), ``clouds`` {sensor: fields}
-    the 3D LiDAR's cloud (``x y z intensity ring`` arrays, ``file``: its PCD name). Camera images
-    are written to ``folder`` only with ``detect`` labels and ``side_files``."""
+    the 3D LiDAR's cloud (``x y z intensity ring`` arrays, ``file``: its PCD name) and the depth
+    camera's image (``depth``: (h, w) uint16 mm, ``file``: its PNG name). Camera images are
+    written to ``folder`` only with ``detect`` labels and ``side_files``; ``depth_noise`` is the
+    depth camera's noise sigma at 1 m (metres, growing with the square of the depth)."""
     data, labs, clouds = {}, {}, {}
     for k, s in enumerate(SENSORS):
         rng = np.random.default_rng([seed, i, k, 53])
@@ -142,6 +167,9 @@ def collection(sim, i, stop, seed, labels="perfect", image_noise=0.5, range_nois
             continue
         if s in robot.CAMERAS:
             data[s], labs[s] = _camera(sim, s, i, stop, labels, image_noise, pixel_noise, rng, folder, side_files)
+        elif s in robot.DEPTH_CAMERAS:
+            data[s], labs[s], img = _depth(sim, s, i, stop, labels, depth_noise, rng)
+            clouds[s] = {"depth": img, "file": data[s]["data_file"]}
         elif s == "lidar3d":
             data[s], labs[s], clouds[s] = _lidar3d(sim, i, stop, labels, range_noise, rng)
             clouds[s]["file"] = data[s]["data_file"]
@@ -157,7 +185,8 @@ def _save_json(path, obj):
 
 
 def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5, range_noise=0.01,
-                 pattern_type="charuco", side_files=True, pixel_noise=2.0, progress=None, scenario="board"):
+                 pattern_type="charuco", side_files=True, pixel_noise=2.0, progress=None, scenario="board",
+                 depth_noise=robot.DEPTH_NOISE_AT_1M):
     """Write a demo dataset folder.
 
     Parameters
@@ -184,6 +213,8 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
         ``"board"``: the board on its stand, the arm aims the hand camera at it; ``"held"``: the arm
         holds the board on an uncertain mount (an additional transform) and shows it to the
         tripod's sensors (see :mod:`.held`).
+    depth_noise : float
+        The depth camera's noise sigma at 1 m depth, metres (it grows with the square of the depth).
 
     Returns
     -------
@@ -204,10 +235,13 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
         sim = DemoSim(seed, pattern_type)
         stops = scenario_stops(n_collections, seed, sim.pattern)
     dataset, clouds = assemble(sim, stops, cfg, seed, labels, image_noise, range_noise, pixel_noise, output,
-                               side_files, progress)
+                               side_files, progress, depth_noise=depth_noise)
     for per in clouds.values():
         for fields in per.values():
-            write_pcd(os.path.join(output, fields.pop("file")), fields)
+            if "depth" in fields:
+                write_image(output, fields["file"], fields["depth"])
+            else:
+                write_pcd(os.path.join(output, fields.pop("file")), fields)
     paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
              "true_urdf": os.path.join(output, "true.urdf"), "ground_truth": os.path.join(output, "ground_truth.json"),
              "config": os.path.join(output, "config.yml")}
@@ -216,20 +250,20 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
     atomic_write_bytes(paths["nominal_urdf"], nominal.encode("utf-8"))
     atomic_write_bytes(paths["true_urdf"], true.encode("utf-8"))
     _save_json(paths["ground_truth"], ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise,
-                                                   held.ADDITIONAL if scenario == "held" else None))
+                                                   held.ADDITIONAL if scenario == "held" else None, depth_noise))
     _copy_config(paths["config"], pattern_type, scenario)
     return paths
 
 
 def assemble(sim, stops, cfg, seed, labels="perfect", image_noise=0.5, range_noise=0.01, pixel_noise=2.0, folder=None,
-             side_files=False, progress=None):
-    """The dataset dict of ``stops`` and the 3D LiDAR clouds {collection: {sensor: fields}} (see
-    :func:`collection`), in memory."""
+             side_files=False, progress=None, depth_noise=robot.DEPTH_NOISE_AT_1M):
+    """The dataset dict of ``stops`` and the 3D LiDAR clouds and depth images {collection: {sensor:
+    fields}} (see :func:`collection`), in memory."""
     collections, clouds = {}, {}
     for i, stop in enumerate(stops):
         key = collection_key(i)
         collections[key], clouds[key] = collection(sim, i, stop, seed, labels, image_noise, range_noise, pixel_noise,
-                                                   folder, side_files)
+                                                   folder, side_files, depth_noise=depth_noise)
         if progress:
             progress(i + 1, len(stops))
     dataset = {"_metadata": {"version": "3.0", "date": DATE, "user": "atom_rviz_calibration demo",
@@ -261,6 +295,9 @@ def main(argv=None):
     ap.add_argument("--image-noise", type=float, default=0.5, help="perfect labels: corner noise sigma, px")
     ap.add_argument("--pixel-noise", type=float, default=2.0, help="detect labels: intensity noise sigma, grey levels")
     ap.add_argument("--range-noise", type=float, default=0.01, help="LiDAR range noise sigma, m (default 0.01)")
+    ap.add_argument("--depth-noise", type=float, default=robot.DEPTH_NOISE_AT_1M,
+                    help="depth camera noise sigma at 1 m, m (grows with the square of the depth; default "
+                         f"{robot.DEPTH_NOISE_AT_1M})")
     ap.add_argument("--pattern", choices=PATTERN_TYPES, default="charuco")
     ap.add_argument("--no-side-files", action="store_true", help="do not write camera images")
     ap.add_argument("--scenario", choices=SCENARIOS, default="board",
@@ -268,6 +305,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.collections < 1:
         ap.error("--collections must be >= 1")
+    if not args.depth_noise >= 0:
+        ap.error("--depth-noise must be >= 0")
     t0 = time.monotonic()
 
     def progress(k, n):
@@ -276,7 +315,7 @@ def main(argv=None):
 
     paths = make_dataset(args.output, args.collections, args.seed, args.labels, args.image_noise, args.range_noise,
                          args.pattern, not args.no_side_files, args.pixel_noise, progress=progress,
-                         scenario=args.scenario)
+                         scenario=args.scenario, depth_noise=args.depth_noise)
     for key, path in paths.items():
         print(f"{key}: {path}")
     print(f"time: {time.monotonic() - t0:.2f} s")

@@ -8,10 +8,13 @@ Frames (fixed names, other modules code against them)::
           tripod_top -> world_camera_link (world_camera_joint, atomic) -> world_camera_optical_frame
           tripod_top -> lidar3d_base_link (lidar3d_joint, atomic) -> lidar3d (data frame)
     base_link -> lidar2d_link (lidar2d_joint, atomic; data frame)
+    tripod_top -> rgbd_link (an RGB-D camera below the world camera)
+          rgbd_link -> rgbd_rgb_link (rgbd_rgb_joint, atomic) -> rgbd_rgb_optical_frame
+          rgbd_link -> rgbd_depth_link (rgbd_depth_joint, atomic) -> rgbd_depth_optical_frame
 
-The *nominal* description is what the user believes; the *true* one differs at the four atomic
-joints, each by ``T_true = T_nominal @ offset`` with an offset of 2-5 cm and 2-5 degrees drawn
-from a seed (:func:`atomic_offsets`), and at the arm: ``wrist_joint``'s origin is off by
+The *nominal* description is what the user believes; the *true* one differs at the six atomic
+joints (the RGB-D camera's colour and depth sensors are two sensors), each by
+``T_true = T_nominal @ offset`` with an offset of 2-5 cm and 2-5 degrees drawn from a seed (:func:`atomic_offsets`), and at the arm: ``wrist_joint``'s origin is off by
 :data:`JOINT_ORIGIN_ERRORS`, and two joints really stand :data:`JOINT_BIASES` away from what their
 encoders say (the simulator renders at the biased positions and publishes the encoders').
 Pure Python; never imports rospy.
@@ -25,7 +28,8 @@ HALF_PI = np.pi / 2
 
 #: sensor name -> its atomic joint
 ATOMIC_JOINTS = {"hand_camera": "hand_camera_joint", "world_camera": "world_camera_joint",
-                 "lidar3d": "lidar3d_joint", "lidar2d": "lidar2d_joint"}
+                 "lidar3d": "lidar3d_joint", "lidar2d": "lidar2d_joint",
+                 "rgbd_rgb": "rgbd_rgb_joint", "rgbd_depth": "rgbd_depth_joint"}
 
 #: sensor name -> (data frame, parent_link, child_link) as in demo/calibration/config.yml
 SENSOR_FRAMES = {
@@ -33,6 +37,8 @@ SENSOR_FRAMES = {
     "world_camera": ("world_camera_optical_frame", "tripod_top", "world_camera_link"),
     "lidar3d": ("lidar3d", "tripod_top", "lidar3d_base_link"),
     "lidar2d": ("lidar2d_link", "base_link", "lidar2d_link"),
+    "rgbd_rgb": ("rgbd_rgb_optical_frame", "rgbd_link", "rgbd_rgb_link"),
+    "rgbd_depth": ("rgbd_depth_optical_frame", "rgbd_link", "rgbd_depth_link"),
 }
 
 #: arm joints, in chain order: name -> (lower, upper) limits, radians
@@ -44,7 +50,12 @@ ARM_JOINTS = {"shoulder_pan_joint": (-2.5, 2.5), "shoulder_lift_joint": (-2.0, 2
 CAMERAS = {
     "hand_camera": dict(width=640, height=480, fx=500.0, fy=500.0, cx=319.5, cy=239.5, D=[0.0] * 5),
     "world_camera": dict(width=640, height=480, fx=480.0, fy=480.0, cx=319.5, cy=239.5, D=[0.0] * 5),
+    "rgbd_rgb": dict(width=640, height=480, fx=525.0, fy=525.0, cx=319.5, cy=239.5, D=[0.0] * 5),
 }
+#: the RGB-D camera's depth image (pinhole, no distortion; 16UC1 millimetres, 0 = no return)
+DEPTH_CAMERAS = {"rgbd_depth": dict(width=320, height=240, fx=290.0, fy=290.0, cx=159.5, cy=119.5, D=[0.0] * 5)}
+#: depth noise sigma on the optical axis at 1 m (metres); it grows with the square of the depth
+DEPTH_NOISE_AT_1M = 0.002
 
 #: 3D LiDAR (VLP-16-like): ring elevations (rad), azimuth step (rad), range limits (m)
 LIDAR3D = dict(elevations=np.deg2rad(np.linspace(-15.0, 15.0, 16)), azimuth_step=np.deg2rad(0.2),
@@ -72,6 +83,14 @@ _JOINTS = [
     ("lidar3d_joint", "fixed", "tripod_top", "lidar3d_base_link", (0, 0, 0.12), (0, 0.40, -0.69), None),
     ("lidar3d_optical_joint", "fixed", "lidar3d_base_link", "lidar3d", (0, 0, 0.0377), (0, 0, 0), None),
     ("lidar2d_joint", "fixed", "base_link", "lidar2d_link", (0.32, 0, 0.40), (0, 0, 0), None),
+    # the RGB-D camera looks at the first stop's board, about 1.9 m away (colour and depth 2.5 cm apart)
+    ("rgbd_mount_joint", "fixed", "tripod_top", "rgbd_link", (0.05, 0, -0.10), (0, 0.265, -0.573), None),
+    ("rgbd_rgb_joint", "fixed", "rgbd_link", "rgbd_rgb_link", (0, 0.0125, 0), (0, 0, 0), None),
+    ("rgbd_rgb_optical_joint", "fixed", "rgbd_rgb_link", "rgbd_rgb_optical_frame", (0, 0, 0),
+     (-HALF_PI, 0, -HALF_PI), None),
+    ("rgbd_depth_joint", "fixed", "rgbd_link", "rgbd_depth_link", (0, -0.0125, 0), (0, 0, 0), None),
+    ("rgbd_depth_optical_joint", "fixed", "rgbd_depth_link", "rgbd_depth_optical_frame", (0, 0, 0),
+     (-HALF_PI, 0, -HALF_PI), None),
 ]
 
 # The board held by the arm (the second scenario): the robot stands 1 m further forward (within
@@ -103,6 +122,7 @@ _VISUALS = {
     "world_camera_link": ('<box size="0.04 0.10 0.04"/>', (0, 0, 0), "0.1 0.1 0.8 1"),
     "lidar3d_base_link": ('<cylinder radius="0.0516" length="0.0717"/>', (0, 0, 0.0359), "0.2 0.6 0.2 1"),
     "lidar2d_link": ('<cylinder radius="0.03" length="0.05"/>', (0, 0, 0), "0.2 0.6 0.2 1"),
+    "rgbd_link": ('<box size="0.03 0.18 0.03"/>', (0, 0, 0), "0.15 0.15 0.15 1"),
 }
 
 
@@ -219,14 +239,15 @@ def true_robot(seed=0):
 
 
 def camera_matrix(sensor):
-    """``(K (3, 3), D (5,), width, height)`` of demo camera ``sensor``."""
-    c = CAMERAS[sensor]
+    """``(K (3, 3), D (5,), width, height)`` of demo camera ``sensor`` (rgb or depth)."""
+    c = CAMERAS.get(sensor) or DEPTH_CAMERAS[sensor]
     K = np.array([[c["fx"], 0.0, c["cx"]], [0.0, c["fy"], c["cy"]], [0.0, 0.0, 1.0]])
     return K, np.array(c["D"], dtype=float), c["width"], c["height"]
 
 
 def camera_info_dict(sensor):
-    """The dataset's ``sensors.<s>.camera_info`` (sensor_msgs/CameraInfo fields) of a demo camera."""
+    """The dataset's ``sensors.<s>.camera_info`` (sensor_msgs/CameraInfo fields) of a demo camera
+    (rgb or depth)."""
     K, D, w, h = camera_matrix(sensor)
     P = np.hstack([K, np.zeros((3, 1))])
     return {"height": h, "width": w, "distortion_model": "plumb_bob", "D": [float(v) for v in D],

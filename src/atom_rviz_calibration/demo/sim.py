@@ -12,8 +12,9 @@ from ..geometry import (invert, matrix_from_rotvec, rotvec_from_matrix, trans_qu
 from . import lidar, robot
 from .camera import CameraRenderer
 from .config import demo_pattern
+from .depthcam import DepthRenderer
 
-SENSORS = ("hand_camera", "world_camera", "lidar3d", "lidar2d")
+SENSORS = ("hand_camera", "world_camera", "lidar3d", "lidar2d", "rgbd_rgb", "rgbd_depth")
 
 
 class DemoSim:
@@ -44,6 +45,8 @@ class DemoSim:
         self.cameras = {s: CameraRenderer(*robot.camera_matrix(s), self.pattern, seed=self.seed + i,
                                           supersample=supersample)
                         for i, s in enumerate(robot.CAMERAS)}
+        self.depth_cameras = {s: DepthRenderer(*robot.camera_matrix(s)[:1], *robot.camera_matrix(s)[2:])
+                              for s in robot.DEPTH_CAMERAS}
 
     def true_joints(self, joints):
         """Where the joints really are when their encoders say ``joints`` ({name: position})."""
@@ -77,6 +80,12 @@ class DemoSim:
         """2D LiDAR scan (see :func:`lidar.scan2d`) in the ``lidar2d_link`` frame."""
         return lidar.scan2d(self.sensor_pose("lidar2d", joints), self.scene, T_world_pattern, self.pattern,
                             range_noise, rng)
+
+    def depth(self, sensor, joints, T_world_pattern, board_only=False):
+        """Noise-free depth (h, w) float metres (NaN = no return) of depth camera ``sensor`` and
+        its board pixels (h, w) bool (see :meth:`.depthcam.DepthRenderer.clean`)."""
+        return self.depth_cameras[sensor].clean(self.sensor_pose(sensor, joints), self.scene, T_world_pattern,
+                                                self.pattern, board_only)
 
     def board_centre(self, sensor, joints, T_world_pattern):
         """The board's centre (3,) in ``sensor``'s data frame (true description), metres."""

@@ -1,8 +1,8 @@
 """The simulator's sensor stream as plain arrays, at any time ``t`` (seconds since the start).
 
 Shared by the simulator node (live topics) and the bag writer, so both publish the same data.
-Rendering uses the TRUE description; frames and sweeps seen while everything stands still are
-rendered / ray-cast once per stop (full supersampling) and only get fresh noise; camera frames
+Rendering uses the TRUE description; frames, depth images and sweeps seen while everything stands
+still are rendered / ray-cast once per stop (full supersampling) and only get fresh noise; camera frames
 while moving are rendered with 2x supersampling (they are never collected). Pure Python; never imports rospy.
 """
 import os
@@ -10,11 +10,12 @@ import os
 import numpy as np
 
 from . import robot
+from .depthcam import DepthRenderer
 from .truth import ground_truth, pose_json
 from .scenario import scenario
 from .sim import DemoSim, Timeline
 
-SENSOR_INDEX = {"hand_camera": 0, "world_camera": 1, "lidar3d": 2, "lidar2d": 3}
+SENSOR_INDEX = {"hand_camera": 0, "world_camera": 1, "lidar3d": 2, "lidar2d": 3, "rgbd_rgb": 4, "rgbd_depth": 5}
 
 
 class Stream:
@@ -37,11 +38,14 @@ class Stream:
         LiDAR range noise sigma, metres.
     supersample : int
         Camera render supersampling.
+    depth_noise : float
+        Depth camera noise sigma at 1 m, metres (grows with the square of the depth).
     """
 
     def __init__(self, seed=0, n_stops=20, still_time=3.0, move_time=2.0, loop=True, pattern_type="charuco",
-                 image_noise=2.0, range_noise=0.01, supersample=4):
+                 image_noise=2.0, range_noise=0.01, supersample=4, depth_noise=robot.DEPTH_NOISE_AT_1M):
         self.seed, self.image_noise, self.range_noise = int(seed), float(image_noise), float(range_noise)
+        self.depth_noise = float(depth_noise)
         self.sim = DemoSim(seed, pattern_type, supersample)
         self.stops = scenario(n_stops, seed, self.sim.pattern)
         self.timeline = Timeline(self.stops, still_time, move_time, loop)
@@ -107,6 +111,11 @@ class Stream:
             out["ranges"] = (clean["ranges"] + noise).astype(np.float32)  # inf stays inf
         return out
 
+    def depth(self, sensor, t):
+        """Depth image (h, w) uint16 millimetres (0 = no return) of depth camera ``sensor`` at ``t``."""
+        z, _ = self._clean(sensor, t, lambda joints, T_wp, _noise: self.sim.depth(sensor, joints, T_wp))
+        return DepthRenderer.noisy_mm(z, self.depth_noise, self.rngs[sensor])
+
     def joint_state(self, t):
         """``(names, positions)`` of the arm joints at ``t``."""
         joints, _, _ = self.state(t)
@@ -115,7 +124,8 @@ class Stream:
 
     def ground_truth(self, true_urdf_path):
         """Ground-truth dict (true atomic transforms, per-stop true pattern poses and timing)."""
-        gt = ground_truth(self.sim, self.stops, self.seed, "simulator", None, self.range_noise, self.image_noise)
+        gt = ground_truth(self.sim, self.stops, self.seed, "simulator", None, self.range_noise, self.image_noise,
+                          depth_noise=self.depth_noise)
         gt["true_urdf"] = os.path.abspath(true_urdf_path)
         gt["still_time"], gt["move_time"] = self.timeline.still, self.timeline.move
         gt["stops"] = [{"index": i, "kind": st.kind, "t_start": i * self.timeline.period,

@@ -25,10 +25,11 @@ def _joints(sim):
     return out
 
 
-def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise, additional=None):
+def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise, additional=None, depth_noise=None):
     """The ``ground_truth.json`` content: true atomic transforms, offsets, true pattern poses, every
-    moving joint's true origin and position bias, and the additional transforms ``additional``
-    ({name: joint}) true poses."""
+    moving joint's true origin and position bias, the additional transforms ``additional``
+    ({name: joint}) true poses, and the noise levels (``depth_noise``: the depth camera's sigma at
+    1 m, metres)."""
     sensors = {}
     offsets = robot.atomic_offsets(seed)
     for s, joint in robot.ATOMIC_JOINTS.items():
@@ -39,6 +40,7 @@ def ground_truth(sim, stops, seed, labels, image_noise, range_noise, pixel_noise
                       "offset_translation_m": float(np.linalg.norm(off[:3, 3])),
                       "offset_rotation_deg": float(np.degrees(rotation_angle(off)))}
     return {"seed": seed, "labels": labels, "image_noise_px": image_noise, "range_noise_m": range_noise,
+            "depth_noise_at_1m_m": depth_noise,
             "pixel_intensity_noise": pixel_noise, "pattern": "pattern_1", "pattern_type": sim.pattern.type,
             "true_urdf": "true.urdf", "nominal_urdf": "nominal.urdf", "sensors": sensors,
             "collections": {collection_key(i): {"kind": st.kind, "T_world_pattern": pose_json(st.T_world_pattern)}

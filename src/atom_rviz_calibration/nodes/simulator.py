@@ -7,13 +7,17 @@ Node ``simulator`` (``rosrun atom_rviz_calibration simulator``) publishes
   ``/world_camera/camera_info`` (bgr8 Image + CameraInfo, ``~rate`` Hz);
 - ``/lidar3d/points`` (PointCloud2: x y z intensity ring, ``~rate`` Hz);
 - ``/lidar2d/scan`` (LaserScan, 270 degrees, ``inf`` = no return, ``~rate`` Hz);
+- the RGB-D camera: ``/rgbd/rgb/image_raw`` + ``/rgbd/rgb/camera_info`` (bgr8, 640x480) and
+  ``/rgbd/depth/image_raw`` + ``/rgbd/depth/camera_info`` (16UC1 millimetres, 0 = no return,
+  320x240; noise ``~depth_noise`` x depth^2), ``~rate`` Hz;
 
 all rendered from the TRUE description, and ``~pattern_marker`` (visualization_msgs/Marker: the
 board's true pose in ``world``, for RViz). It publishes no TF: robot_state_publisher with the
 nominal URDF does (set_initial_estimate may override the atomic joints), and the pattern is
 never on TF. Private parameters: ``seed`` (0), ``image_noise`` (intensity sigma, grey levels,
 2.0), ``range_noise`` (m, 0.01), ``n_stops`` (20), ``still_time`` (s, 3.0), ``move_time`` (s, 2.0),
-``rate`` (Hz, 10), ``joint_rate`` (Hz, 30), ``pattern_type`` (charuco), ``supersample`` (4),
+``depth_noise`` (m at 1 m, 0.002), ``rate`` (Hz, 10), ``joint_rate`` (Hz, 30), ``pattern_type``
+(charuco), ``supersample`` (4),
 ``loop`` (true), ``ground_truth_file`` (empty: none; else a JSON with the true atomic
 transforms and per-stop true pattern poses, and ``true.urdf`` written next to it).
 
@@ -44,7 +48,8 @@ from ..fileio import atomic_write_bytes
 from ..geometry import trans_quat_from_matrix
 from .ros_conversions import numpy_to_cloud, numpy_to_image, trans_quat_to_transform
 
-CAMERA_TOPICS = {"hand_camera": "/hand_camera", "world_camera": "/world_camera"}
+CAMERA_TOPICS = {"hand_camera": "/hand_camera", "world_camera": "/world_camera", "rgbd_rgb": "/rgbd/rgb"}
+DEPTH_TOPICS = {"rgbd_depth": "/rgbd/depth"}
 
 
 def _header(stamp, frame):
@@ -82,6 +87,11 @@ def messages(stream, sensor, t, stamp):
         h = _header(stamp, frame)
         img = numpy_to_image(stream.image(sensor, t), "bgr8", h)
         base = CAMERA_TOPICS[sensor]
+        return [(base + "/image_raw", img), (base + "/camera_info", camera_info_msg(sensor, h))]
+    if sensor in DEPTH_TOPICS:
+        h = _header(stamp, frame)
+        img = numpy_to_image(stream.depth(sensor, t), "16UC1", h)
+        base = DEPTH_TOPICS[sensor]
         return [(base + "/image_raw", img), (base + "/camera_info", camera_info_msg(sensor, h))]
     if sensor == "lidar3d":
         return [("/lidar3d/points", cloud_msg(stream.cloud(t), _header(stamp, frame)))]
@@ -143,7 +153,8 @@ def main():
     stream = Stream(seed=int(p("seed", 0)), n_stops=int(p("n_stops", 20)), still_time=float(p("still_time", 3.0)),
                     move_time=float(p("move_time", 2.0)), loop=bool(p("loop", True)),
                     pattern_type=str(p("pattern_type", "charuco")), image_noise=float(p("image_noise", 2.0)),
-                    range_noise=float(p("range_noise", 0.01)), supersample=int(p("supersample", 4)))
+                    range_noise=float(p("range_noise", 0.01)), supersample=int(p("supersample", 4)),
+                    depth_noise=float(p("depth_noise", robot.DEPTH_NOISE_AT_1M)))
     rate, joint_rate = float(p("rate", 10.0)), float(p("joint_rate", 30.0))
     gt_file = str(p("ground_truth_file", ""))
     if gt_file:

@@ -47,6 +47,7 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
     -------
     dataset : dict
     clouds : dict {(collection, sensor): ndarray (n, 3)}
+        The 3D LiDAR's points; the depth camera's image (h, w) uint16 millimetres.
     truth : dict
         ``{"sensors": {s: T (4, 4)}, "joints": {j: {param: value}}, "additional_tfs": {name: T}}``.
     nominal : geometry Robot
@@ -68,7 +69,8 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
         stops = scenario(n, seed, sim.pattern)
     cfg["joints"] = demo_joints(biases, origin_errors) if calibrate is None else calibrate
     dataset, fields = assemble(sim, stops, cfg, seed, "perfect", image_noise, range_noise)
-    clouds = {(c, s): np.column_stack([f["x"], f["y"], f["z"]]) for c, per in fields.items() for s, f in per.items()}
+    clouds = {(c, s): f["depth"] if "depth" in f else np.column_stack([f["x"], f["y"], f["z"]])
+              for c, per in fields.items() for s, f in per.items()}
     if joint_records:
         for col in dataset["collections"].values():
             for name, rec in col["joints"].items():
