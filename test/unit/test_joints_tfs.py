@@ -31,7 +31,9 @@ def _solve(n=30, seed=0, options=None, **kw):
 def test_joint_biases_and_origin_error_recovered_within_two_sigma(seed):
     """Two position biases (0.34 deg, -0.46 deg) and a 3 mm / -4 mm origin error of the demo arm,
     from a noisy start (5 cm / 0.05 rad on every sensor): each parameter's error is within 2 sigma."""
-    out, res, truth, _, _ = _solve(30, seed, Options(noisy_initial_guess=(0.05, 0.05), seed=seed))
+    # the demo's first four sensors (with the RGB-D camera too, bench/joints_mounts measures error/sigma over seeds)
+    out, res, truth, _, _ = _solve(30, seed, Options(noisy_initial_guess=(0.05, 0.05), seed=seed,
+                                                     sensors=["hand_camera", "world_camera", "lidar3d", "lidar2d"]))
     assert out.verdict == "converged", out.message
     listed = {(j, p) for j, d in res["joints"].items() for p in d["params"]}
     assert listed == {("shoulder_lift_joint", "position_bias"), ("elbow_joint", "position_bias"),

@@ -15,11 +15,11 @@ Pure Python; never imports rospy.
 """
 import math
 
-from ..config import LIDAR_MODALITIES
+from ..config import MODALITIES
 from .buffer import match
 from .still import STILL_M, STILL_PX, STILL_WINDOW, detection, judge
 
-LABELLED_MODALITIES = ("rgb", "depth") + tuple(LIDAR_MODALITIES)
+LABELLED_MODALITIES = tuple(MODALITIES)  # every modality is labelled (cameras, depth, LiDARs)
 
 
 class Tolerances:
