@@ -237,7 +237,8 @@ TEST(E2EPanelDemo, Phase1_ConfigurationLoadsTheDemoConfig)
   for (int i = 0; i < sensors->count(); ++i)
     names << sensors->itemText(i);
   names.sort();
-  EXPECT_EQ(names, (QStringList{ "hand_camera", "lidar2d", "lidar3d", "world_camera" })) << names.join(',').toStdString();
+  EXPECT_EQ(names, (QStringList{ "hand_camera", "lidar2d", "lidar3d", "rgbd_depth", "rgbd_rgb", "world_camera" }))
+      << names.join(',').toStdString();
   sensors->setCurrentText("lidar3d");
   EXPECT_EQ(child<QLineEdit>(tab, "topicNameEdit")->text(), "/lidar3d/points");
   EXPECT_EQ(child<QLineEdit>(tab, "sensorParentLinkEdit")->text(), "tripod_top");
@@ -334,7 +335,7 @@ TEST(E2EPanelDemo, Phase3_CollectDataSavesAtEveryStopAndDeletesOne)
   auto* tree = child<QTreeWidget>(tab, "collectionsTree");
   // collect_data's readiness: a light per sensor of the config.
   ASSERT_TRUE(waitFor([&]() { return tab->readiness()->received(); }, 20000)) << text(tab, "readinessSummaryLabel");
-  for (const char* sensor : { "hand_camera", "world_camera", "lidar3d", "lidar2d" })
+  for (const char* sensor : { "hand_camera", "world_camera", "lidar3d", "lidar2d", "rgbd_rgb", "rgbd_depth" })
     EXPECT_NE(tab->findChild<QLabel*>(QStringLiteral("light_%1").arg(sensor)), nullptr) << "no light for " << sensor;
   StillnessWatch watch;
   const int wanted = g.collections + 1;  // one more: phase 3 deletes one
@@ -509,7 +510,7 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   ASSERT_TRUE(fileExists(true_urdf)) << "the simulator wrote no " << true_urdf;
   const QJsonObject errors = compareUrdfs(calibrated, true_urdf);
   ASSERT_FALSE(errors.contains("error")) << errors.value("error").toString().toStdString();
-  ASSERT_EQ(errors.size(), 4);
+  ASSERT_EQ(errors.size(), 6);  // the four sensors and the RGB-D camera's colour and depth
   std::ostringstream report;
   report << "calibrated (panel, " << g_kept_collections << " collections) vs true robot, accuracy bars:\n";
   char line[200];

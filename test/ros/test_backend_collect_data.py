@@ -15,6 +15,7 @@ import threading
 import time
 import unittest
 
+import cv2
 import numpy as np
 import rospy
 import rostest
@@ -82,7 +83,7 @@ class TestCollectData(unittest.TestCase):
     def place_seed(self, sensor, xyz):
         fb = InteractiveMarkerFeedback(client_id="/rviz/atom_panel", marker_name=sensor,
                                        event_type=InteractiveMarkerFeedback.POSE_UPDATE)
-        fb.header.frame_id = sensor if sensor == "lidar3d" else "lidar2d_link"
+        fb.header.frame_id = {"lidar3d": "lidar3d", "rgbd_depth": "rgbd_depth_optical_frame"}.get(sensor, "lidar2d_link")
         fb.pose.position.x, fb.pose.position.y, fb.pose.position.z = (float(v) for v in xyz)
         fb.pose.orientation.w = 1.0
         self.seed_pub.publish(fb)
@@ -95,8 +96,11 @@ class TestCollectData(unittest.TestCase):
             self.assertIsNotNone(k, "the simulator's arm never stood at a stop")
             st = STOPS[k]
             centre = SIM.board_centre("lidar3d", st.joints, st.T_world_pattern)
+            depth_centre = SIM.board_centre("rgbd_depth", st.joints, st.T_world_pattern)
             for _ in range(5):  # as a panel spin box does: a few updates, then labelled frames with the seed
                 self.place_seed("lidar3d", centre + np.array([0.05, -0.03, 0.02]))
+                if st.kind != "side":  # (outside the tripod's cameras' view)
+                    self.place_seed("rgbd_depth", depth_centre + np.array([0.04, 0.03, -0.05]))
                 time.sleep(0.25)
             if current_stop(timeout=2.0, settle=0.0) == k:
                 return k, self.save()
@@ -133,6 +137,14 @@ class TestCollectData(unittest.TestCase):
         marker = np.array([p.x, p.y, p.z])
         self.assertLess(np.linalg.norm(marker - board.mean(axis=0)), 0.02)  # the board points' centroid
         folder = rospy.get_param("~output")
+        depth = c["labels"]["pattern_1"]["rgbd_depth"]  # seeded like the LiDARs; only true board pixels
+        if st.kind != "side":
+            self.assertTrue(depth["detected"], r.message)
+            img = cv2.imread(os.path.join(folder, c["data"]["rgbd_depth"]["data_file"]), cv2.IMREAD_UNCHANGED)
+            self.assertEqual((img.dtype, img.shape), (np.uint16, (240, 320)))
+            _, truth = SIM.depth("rgbd_depth", st.joints, st.T_world_pattern)
+            self.assertTrue(truth.ravel()[depth["idxs"]].all())
+            self.assertIn("rgbd_depth", {m.name for m in init.markers})
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["hand_camera"]["data_file"])))
         self.assertTrue(os.path.isfile(os.path.join(folder, c["data"]["lidar3d"]["data_file"])))
         self.assertIn("tripod_top-lidar3d_base_link", c["transforms"])
@@ -218,8 +230,8 @@ class TestCollectData(unittest.TestCase):
         self.assertFalse(r.success, r.message)
         self.assertIn("moving (corners moved", r.message)
         msg = rospy.wait_for_message("/collect_data/readiness", CollectReadiness, timeout=5)
-        self.assertEqual(list(msg.sensors), ["hand_camera", "world_camera", "lidar3d", "lidar2d"])
-        self.assertEqual([len(msg.detected), len(msg.still), len(msg.fresh), len(msg.reasons)], [4] * 4)
+        self.assertEqual(list(msg.sensors), ["hand_camera", "world_camera", "lidar3d", "lidar2d", "rgbd_rgb", "rgbd_depth"])
+        self.assertEqual([len(msg.detected), len(msg.still), len(msg.fresh), len(msg.reasons)], [6] * 4)
         if not msg.ready:  # (it may have stopped meanwhile)
             self.assertTrue(msg.message.startswith("not ready: "), msg.message)
         current_stop()
