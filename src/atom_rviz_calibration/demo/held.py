@@ -15,9 +15,12 @@ import numpy as np
 
 from ..geometry import Robot, perturb
 from . import robot
+from .config import CONFIG_FILE
 from .scenario import held_scenario
 from .sim import DemoSim
 
+#: the demo's scenarios: the board on its stand, or held by the arm
+SCENARIOS = ("board", "held")
 #: additional transform name -> its joint in the description
 ADDITIONAL = {"pattern_mount": "pattern_mount_joint"}
 MOUNT = {"parent_link": "ee_link", "child_link": "pattern_mount_link"}
@@ -63,13 +66,28 @@ def held_config(cfg):
     return out
 
 
-def held_config_text(text):
-    """The demo's config.yml text changed like :func:`held_config` (comments kept)."""
+#: the committed held-board description and config (for the simulator's ``scenario: held``)
+HELD_URDF_URL = "package://atom_rviz_calibration/demo/urdf/demo_robot_held.urdf"
+
+
+def held_config_text(text, description="nominal.urdf"):
+    """The demo's config.yml text changed like :func:`held_config` (comments kept); its
+    ``description_file`` is ``description`` (the dataset maker's ``nominal.urdf`` beside the
+    dataset, or :data:`HELD_URDF_URL` for the committed ``demo/calibration/config_held.yml``)."""
     new = (text.replace('description_file: "package://atom_rviz_calibration/demo/urdf/demo_robot.urdf"',
-                        'description_file: "nominal.urdf"')
+                        f'description_file: "{description}"')
            .replace("additional_tfs: {}", 'additional_tfs:\n  pattern_mount:\n    parent_link: "ee_link"\n'
                                           '    child_link: "pattern_mount_link"')
            .replace('    parent_link: "world"\n    fixed: false', '    parent_link: "pattern_mount_link"\n    fixed: true'))
-    if new.count("pattern_mount_link") != 2 or "nominal.urdf" not in new:
+    if new.count("pattern_mount_link") != 2 or description not in new:
         raise ValueError("the demo config.yml does not have the expected lines to change for the held-board scenario")
     return new
+
+
+def committed_config_text():
+    """The text of ``demo/calibration/config_held.yml`` (the simulator's ``scenario: held``): the
+    demo config changed like :func:`held_config_text`, describing the committed held robot."""
+    with open(CONFIG_FILE, encoding="utf-8") as f:
+        text = held_config_text(f.read(), HELD_URDF_URL)
+    return text.replace("of the bundled demo robot.\n", "of the bundled demo robot holding the board\n"
+                        "# on an uncertain mount (the simulator with scenario: held; calibrate with -ap -ssf '!hand_camera').\n", 1)

@@ -37,13 +37,13 @@ from .config import CONFIG_FILE, DemoError, demo_config
 from .depthcam import DepthRenderer
 from .lidar import LIDAR2D
 from . import held
+from .held import SCENARIOS
 from .scenario import scenario as scenario_stops
 from .sim import SENSORS, DemoSim
 from .truth import ground_truth
 
 DATE = "2026-01-01T00:00:00"  # fixed, so the same seed gives the same bytes
 STOP_PERIOD = 5  # seconds between the stamps of consecutive collections
-SCENARIOS = ("board", "held")
 
 
 def _header(i, frame):

@@ -9,10 +9,12 @@ import os
 
 import numpy as np
 
-from . import robot
+from . import held, robot
+from .held import SCENARIOS
+from .config import DemoError
 from .depthcam import DepthRenderer
 from .truth import ground_truth, pose_json
-from .scenario import scenario
+from .scenario import scenario as board_scenario
 from .sim import DemoSim, Timeline
 
 SENSOR_INDEX = {"hand_camera": 0, "world_camera": 1, "lidar3d": 2, "lidar2d": 3, "rgbd_rgb": 4, "rgbd_depth": 5}
@@ -40,21 +42,36 @@ class Stream:
         Camera render supersampling.
     depth_noise : float
         Depth camera noise sigma at 1 m, metres (grows with the square of the depth).
+    scenario : str
+        ``"board"`` (the board on its stand, the arm aims the hand camera at it) or ``"held"`` (the
+        arm holds the board on its uncertain mount and shows it to the tripod's sensors, see
+        :mod:`.held`).
     """
 
     def __init__(self, seed=0, n_stops=20, still_time=3.0, move_time=2.0, loop=True, pattern_type="charuco",
-                 image_noise=2.0, range_noise=0.01, supersample=4, depth_noise=robot.DEPTH_NOISE_AT_1M):
+                 image_noise=2.0, range_noise=0.01, supersample=4, depth_noise=robot.DEPTH_NOISE_AT_1M,
+                 scenario="board"):
+        if scenario not in SCENARIOS:
+            raise DemoError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {scenario!r}")
         self.seed, self.image_noise, self.range_noise = int(seed), float(image_noise), float(range_noise)
-        self.depth_noise = float(depth_noise)
-        self.sim = DemoSim(seed, pattern_type, supersample)
-        self.stops = scenario(n_stops, seed, self.sim.pattern)
+        self.depth_noise, self.scenario = float(depth_noise), scenario
+        if scenario == "held":
+            self.sim = held.held_sim(seed, pattern_type, supersample=supersample)
+            self.stops = held.held_stops(self.sim, n_stops, seed)
+        else:
+            self.sim = DemoSim(seed, pattern_type, supersample)
+            self.stops = board_scenario(n_stops, seed, self.sim.pattern)
         self.timeline = Timeline(self.stops, still_time, move_time, loop)
         self.rngs = {s: np.random.default_rng([self.seed, k, 71]) for s, k in SENSOR_INDEX.items()}
         self._cache = {}
 
     def state(self, t):
-        """``(joints {name: rad}, T_world_pattern (4, 4), stop index or None)`` at ``t`` s."""
-        return self.timeline.state(t)
+        """``(joints {name: rad}, T_world_pattern (4, 4), stop index or None)`` at ``t`` s (a held
+        board moves with the arm: its pose is the true robot's at the joints' true positions)."""
+        joints, T_wp, stop = self.timeline.state(t)
+        if self.scenario == "held" and stop is None:
+            T_wp = self.sim.true.fk("world", "pattern_link", self.sim.true_joints(joints))
+        return joints, T_wp, stop
 
     def image(self, sensor, t):
         """bgr8 frame (480, 640, 3) of camera ``sensor`` at ``t``."""
@@ -122,10 +139,15 @@ class Stream:
         names = list(robot.ARM_JOINTS)
         return names, [float(joints[n]) for n in names]
 
+    def true_urdf(self):
+        """URDF text of the true description (with the held board's mount in that scenario)."""
+        return held.held_urdfs(self.seed)[1] if self.scenario == "held" else robot.true_urdf(self.seed)
+
     def ground_truth(self, true_urdf_path):
-        """Ground-truth dict (true atomic transforms, per-stop true pattern poses and timing)."""
+        """Ground-truth dict (true atomic transforms, per-stop true pattern poses and timing; the
+        mount under ``additional_tfs`` in the held-board scenario)."""
         gt = ground_truth(self.sim, self.stops, self.seed, "simulator", None, self.range_noise, self.image_noise,
-                          depth_noise=self.depth_noise)
+                          held.ADDITIONAL if self.scenario == "held" else None, self.depth_noise)
         gt["true_urdf"] = os.path.abspath(true_urdf_path)
         gt["still_time"], gt["move_time"] = self.timeline.still, self.timeline.move
         gt["stops"] = [{"index": i, "kind": st.kind, "t_start": i * self.timeline.period,

@@ -8,8 +8,9 @@ services and topics the RViz panel uses:
    then MENU_SELECT "Save sensors configuration".
 3. Data collection — ``/collect_data/save_collection`` each time the scene stands still, until
    ``~collections`` collections are saved.
-4. Calibration — the ``calibrate`` command as a child process (no shell), then the results
-   against the simulator's ground truth (sensors, and the arm's joint biases and origin error).
+4. Calibration — the ``calibrate`` command as a child process (no shell; ``~calibrate_args``, a
+   list of strings, adds arguments), then the results against the simulator's ground truth
+   (sensors, the arm's joint biases and origin error, the held board's mount).
 
 Its last lines are ``calibrated URDF: PATH``, ``report: PATH`` and ``true URDF: PATH``; the same
 lines go to ``<output>/summary.txt``.
@@ -146,14 +147,15 @@ def phase_collect(n_wanted, timeout):
     return json.loads(res.dataset_json)
 
 
-def phase_calibrate(dataset_path, out_dir, truth):
+def phase_calibrate(dataset_path, out_dir, truth, extra_args=()):
     """Run calibrate; ``truth`` the simulator's ground_truth.json (true atomic transforms, joint
-    origins and position biases), or a true URDF (no biases), or "" for none."""
+    origins and position biases), or a true URDF (no biases), or "" for none; ``extra_args`` more
+    of calibrate's arguments (each one list item; no shell)."""
     say("phase 4/4 calibration: rosrun atom_rviz_calibration calibrate")
     urdf_out = os.path.join(out_dir, "calibrated.urdf")
     results = os.path.join(out_dir, "results.json")
     cmd = ["rosrun", "atom_rviz_calibration", "calibrate", "-json", dataset_path, "-ox", urdf_out,
-           "-rf", results, "-vo"]
+           "-rf", results, "-vo"] + list(extra_args)
     if truth:
         cmd += ["-gt", truth]
     say("  " + " ".join(cmd))
@@ -172,6 +174,11 @@ def main():
     ground_truth = rospy.get_param("~ground_truth", "")
     n_wanted = int(rospy.get_param("~collections", 20))
     timeout = float(rospy.get_param("~timeout", 900))
+    extra = rospy.get_param("~calibrate_args", [])  # e.g. ["-ap", "-ssf", "!hand_camera"] (the held board)
+    if not isinstance(extra, list) or not all(isinstance(a, str) for a in extra):
+        say(f"FAILED: ~calibrate_args must be a list of strings, got {extra!r}")
+        rospy.signal_shutdown("demo failed")
+        sys.exit(1)
     os.makedirs(out_dir, exist_ok=True)
     t0 = time.monotonic()
     try:
@@ -184,7 +191,8 @@ def main():
             with open(ground_truth) as f:
                 true_urdf = json.load(f).get("true_urdf", "")
             truth = ground_truth  # the joints' position biases are in it, not in the true URDF
-        urdf_out, results = phase_calibrate(os.path.join(dataset_dir, "dataset.json"), out_dir, truth or true_urdf)
+        urdf_out, results = phase_calibrate(os.path.join(dataset_dir, "dataset.json"), out_dir, truth or true_urdf,
+                                            extra)
         report = write_report(os.path.join(out_dir, "report.md"), results, dataset, time.monotonic() - t0)
     except Exception as exc:  # the user needs the reason, and the launch must end
         say(f"FAILED: {exc}")

@@ -17,7 +17,8 @@ nominal URDF does (set_initial_estimate may override the atomic joints), and the
 never on TF. Private parameters: ``seed`` (0), ``image_noise`` (intensity sigma, grey levels,
 2.0), ``range_noise`` (m, 0.01), ``n_stops`` (20), ``still_time`` (s, 3.0), ``move_time`` (s, 2.0),
 ``depth_noise`` (m at 1 m, 0.002), ``rate`` (Hz, 10), ``joint_rate`` (Hz, 30), ``pattern_type``
-(charuco), ``supersample`` (4),
+(charuco), ``supersample`` (4), ``scenario`` (``board``; ``held``: the arm holds the board on
+its uncertain mount, use ``demo/calibration/config_held.yml`` and ``demo/urdf/demo_robot_held.urdf``),
 ``loop`` (true), ``ground_truth_file`` (empty: none; else a JSON with the true atomic
 transforms and per-stop true pattern poses, and ``true.urdf`` written next to it).
 
@@ -42,6 +43,7 @@ from visualization_msgs.msg import Marker
 
 from ..config import PATTERN_TYPES
 from ..demo import robot
+from ..demo.config import DemoError
 from ..demo.lidar import LIDAR2D
 from ..demo.stream import Stream
 from ..fileio import atomic_write_bytes
@@ -124,7 +126,7 @@ def write_ground_truth(stream, path):
     path = os.path.abspath(os.path.expanduser(path))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     urdf_path = os.path.join(os.path.dirname(path), "true.urdf")
-    atomic_write_bytes(urdf_path, robot.true_urdf(stream.seed).encode("utf-8"))
+    atomic_write_bytes(urdf_path, stream.true_urdf().encode("utf-8"))
     atomic_write_bytes(path, (json.dumps(stream.ground_truth(urdf_path), indent=1) + "\n").encode("utf-8"))
     return path, urdf_path
 
@@ -150,11 +152,16 @@ def main():
     """Entry point of the ``simulator`` node."""
     rospy.init_node("simulator")
     p = lambda name, default: rospy.get_param("~" + name, default)  # noqa: E731
-    stream = Stream(seed=int(p("seed", 0)), n_stops=int(p("n_stops", 20)), still_time=float(p("still_time", 3.0)),
-                    move_time=float(p("move_time", 2.0)), loop=bool(p("loop", True)),
-                    pattern_type=str(p("pattern_type", "charuco")), image_noise=float(p("image_noise", 2.0)),
-                    range_noise=float(p("range_noise", 0.01)), supersample=int(p("supersample", 4)),
-                    depth_noise=float(p("depth_noise", robot.DEPTH_NOISE_AT_1M)))
+    try:
+        stream = Stream(seed=int(p("seed", 0)), n_stops=int(p("n_stops", 20)), still_time=float(p("still_time", 3.0)),
+                        move_time=float(p("move_time", 2.0)), loop=bool(p("loop", True)),
+                        pattern_type=str(p("pattern_type", "charuco")), image_noise=float(p("image_noise", 2.0)),
+                        range_noise=float(p("range_noise", 0.01)), supersample=int(p("supersample", 4)),
+                        depth_noise=float(p("depth_noise", robot.DEPTH_NOISE_AT_1M)),
+                        scenario=str(p("scenario", "board")))
+    except DemoError as exc:  # a bad private parameter: say which, and stop
+        rospy.logfatal(f"simulator: ~{exc}")
+        sys.exit(2)
     rate, joint_rate = float(p("rate", 10.0)), float(p("joint_rate", 30.0))
     gt_file = str(p("ground_truth_file", ""))
     if gt_file:
