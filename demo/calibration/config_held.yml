@@ -1,5 +1,6 @@
 # ATOM calibration configuration (schema version 3) of the bundled demo robot holding the board
-# on an uncertain mount (the simulator with scenario: held; calibrate with -ap -ssf '!hand_camera').
+# on an uncertain mount (the simulator with scenario: held; calibrate with -ap), without
+# its hand camera.
 # The simulator (rosrun atom_rviz_calibration simulator) and the dataset maker
 # (rosrun atom_rviz_calibration make_demo_dataset) produce data that matches this file.
 
@@ -20,13 +21,6 @@ world_link: "world"
 #   modality    : rgb | lidar3d | lidar2d | depth
 #   throttle    : maximum rate (Hz) at which collect_data looks at the topic
 sensors:
-  hand_camera:
-    link: "hand_camera_optical_frame"
-    parent_link: "ee_link"
-    child_link: "hand_camera_link"
-    topic_name: "/hand_camera/image_raw"
-    modality: "rgb"
-    throttle: 5
   world_camera:
     link: "world_camera_optical_frame"
     parent_link: "tripod_top"

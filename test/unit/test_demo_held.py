@@ -26,7 +26,7 @@ def test_committed_held_files_equal_their_generators():
     assert cfg.data["additional_tfs"] == {"pattern_mount": held.MOUNT}
     pattern = cfg.data["calibration_patterns"]["pattern_1"]
     assert (pattern["parent_link"], pattern["fixed"]) == ("pattern_mount_link", True)
-    assert set(cfg.data["sensors"]) == set(robot.SENSOR_FRAMES)
+    assert set(cfg.data["sensors"]) == set(robot.SENSOR_FRAMES) - {"hand_camera"}
     assert os.path.samefile(cfg.data["description_path"], HELD_URDF)
 
 

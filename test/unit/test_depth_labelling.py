@@ -178,3 +178,17 @@ def test_bad_input_is_named():
         label_depth(np.zeros((4, 4, 3), np.uint16), K, [0, 0, 1], SIM.pattern)
     with pytest.raises(LabellingError, match="uint16 millimetres or float metres"):
         label_depth(np.zeros((4, 4), bool), K, [0, 0, 1], SIM.pattern)
+
+
+def test_a_board_standing_on_the_floor_is_cut_off_it():
+    """The board's lower edge 5 mm above the floor: the floor within the plane's inlier distance
+    joins it along that edge; the labeller keeps the board (its surface faces another way)."""
+    from atom_rviz_calibration.demo.scenario import board_pose
+    T = board_pose((1.6, -0.1), np.array([0.5, 0.9, 1.0]), np.random.default_rng(4), SIM.pattern, bottom=0.005,
+                   spread=0.3)
+    z, truth = SIM.depth("rgbd_depth", STOPS[0].joints, T)
+    img = DepthRenderer.noisy_mm(z, 0.002, np.random.default_rng(5))
+    r = label_depth(img, K, SIM.board_centre("rgbd_depth", STOPS[0].joints, T), SIM.pattern)
+    assert r["detected"], r["reason"]
+    assert truth.ravel()[r["idxs"]].mean() > 0.97 and truth.ravel()[r["idxs_limit_points"]].mean() > 0.9
+    assert len(r["idxs"]) > 0.9 * truth.sum() / 16

@@ -86,8 +86,13 @@ def held_config_text(text, description="nominal.urdf"):
 
 def committed_config_text():
     """The text of ``demo/calibration/config_held.yml`` (the simulator's ``scenario: held``): the
-    demo config changed like :func:`held_config_text`, describing the committed held robot."""
+    demo config changed like :func:`held_config_text`, describing the committed held robot, and
+    without the hand camera."""
     with open(CONFIG_FILE, encoding="utf-8") as f:
         text = held_config_text(f.read(), HELD_URDF_URL)
+    # without the hand camera: beside the board's mount it sees the board edge-on, if at all
+    start, end = text.index("  hand_camera:\n"), text.index("  world_camera:\n")
+    text = text[:start] + text[end:]
     return text.replace("of the bundled demo robot.\n", "of the bundled demo robot holding the board\n"
-                        "# on an uncertain mount (the simulator with scenario: held; calibrate with -ap -ssf '!hand_camera').\n", 1)
+                        "# on an uncertain mount (the simulator with scenario: held; calibrate with -ap), without\n"
+                        "# its hand camera.\n", 1)

@@ -174,7 +174,7 @@ def main():
     ground_truth = rospy.get_param("~ground_truth", "")
     n_wanted = int(rospy.get_param("~collections", 20))
     timeout = float(rospy.get_param("~timeout", 900))
-    extra = rospy.get_param("~calibrate_args", [])  # e.g. ["-ap", "-ssf", "!hand_camera"] (the held board)
+    extra = rospy.get_param("~calibrate_args", [])  # e.g. ["-ap"] (the held board)
     if not isinstance(extra, list) or not all(isinstance(a, str) for a in extra):
         say(f"FAILED: ~calibrate_args must be a list of strings, got {extra!r}")
         rospy.signal_shutdown("demo failed")

@@ -9,8 +9,12 @@ the depth, so every distance threshold ``t`` below is ``t * z^2`` at depth ``z``
    whole image, grouped into 4-connected regions that never cross a depth discontinuity (a pixel
    more than ``0.03 z + 3 threshold z^2`` behind its neighbour starts another surface); the region
    holding most of the seed's nearest pixels is grown once more from the plane refitted on it;
-3. a region larger than the board (a floor or a wall through the neighbourhood) is set aside and
-   RANSAC runs again, up to :data:`MAX_PLANES` times.
+3. a region larger than the board is grown again only over pixels whose local surface (normals
+   from 3-pixel differences, averaged over 5 x 5) turns less than 40 degrees from the plane's
+   normal, then over the plane's other inliers within 4 pixels (the board's edge pixels, whose
+   normals mix in the background): a board standing on the floor is cut off it; a region still
+   larger than the board (a floor or a wall through the neighbourhood) is set aside and RANSAC
+   runs again, up to :data:`MAX_PLANES` times.
 
 Rejection rules (``detected`` False, ``reason`` says which):
 
@@ -29,6 +33,7 @@ board region (every ``stride``-th pixel along both axes, plus every limit pixel)
 border, next to a pixel with no return or one behind the board's plane (not an occluder in
 front). Pure Python; never imports rospy.
 """
+import cv2
 import numpy as np
 from scipy import ndimage
 
@@ -121,8 +126,32 @@ def _behind_a_jump(z, jump):
     return out
 
 
+def _local_normals(pts, step=3, box=5):
+    """Unit surface normals (h, w, 3) from the points (h, w, 3): the cross product of the
+    differences ``step`` pixels apart along each image axis, averaged over ``box`` x ``box``
+    pixels (zero where no return is involved)."""
+    P = np.nan_to_num(pts, nan=0.0).astype(np.float32)
+    ok = np.isfinite(pts[..., 2])
+    h, w = ok.shape
+    c = (slice(step, h - step), slice(step, w - step))
+    dx = P[step:h - step, 2 * step:] - P[step:h - step, :w - 2 * step]
+    dy = P[2 * step:, step:w - step] - P[:h - 2 * step, step:w - step]
+    good = ok[step:h - step, 2 * step:] & ok[step:h - step, :w - 2 * step] & ok[2 * step:, step:w - step] \
+        & ok[:h - 2 * step, step:w - step]
+    n = np.zeros((h, w, 3), np.float32)
+    n[c] = np.cross(dx, dy) * good[..., None]
+    n /= np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-12)  # each pixel weighs alike
+    n = cv2.blur(n, (box, box), borderType=cv2.BORDER_CONSTANT)
+    return n / np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-12)
+
+
 class _Image:
     """The back-projected image and the board's sizes, shared by the RANSAC rounds."""
+
+    #: a pixel whose surface turns more than this from the plane's normal is another surface (a
+    #: floor meeting the board's edge); the region's own edge pixels are taken back afterwards
+    MAX_TURN = np.deg2rad(40.0)
+    GROW = 4  # pixels: how far the region grows back over pixels of doubtful normal
 
     def __init__(self, z, K, pattern, threshold):
         self.z, self.h, self.w = z, z.shape[0], z.shape[1]
@@ -133,19 +162,34 @@ class _Image:
         self.scale = np.where(self.valid, np.nan_to_num(z) ** 2, np.inf)  # noise grows with z^2
         # a neighbour's depth may differ by the slope of a steep board plus noise, not more
         self.connectable = self.valid & ~_behind_a_jump(z, 0.03 * np.nan_to_num(z) + 3 * threshold * self.scale)
+        self._normals = None
         x0, x1, y0, y1 = pattern.extent
         self.diag, self.short = float(np.hypot(x1 - x0, y1 - y0)), float(min(x1 - x0, y1 - y0))
 
-    def region(self, n, a, threshold, excluded, seed_px):
-        """The 4-connected plane inliers (h, w) bool holding most of the seed pixels ``seed_px`` (k,)."""
+    def region(self, n, a, threshold, excluded, seed_px, facing=False):
+        """The 4-connected plane inliers (h, w) bool holding most of the seed pixels ``seed_px`` (k,);
+        with ``facing``, grown only over pixels whose surface faces like the plane (see
+        :data:`MAX_TURN`), then over the other inliers within :data:`GROW` pixels."""
         dist = np.abs((self.pts - a) @ n)
         inl = self.connectable & ~excluded & (np.nan_to_num(dist, nan=np.inf) < threshold * self.scale)
-        lab, _ = ndimage.label(inl, _FOUR)
-        hits = lab.ravel()[seed_px]
-        hits = hits[hits > 0]
-        if len(hits) == 0:
-            return None
-        return lab == np.bincount(hits).argmax()
+        if facing:
+            if self._normals is None:
+                self._normals = _local_normals(self.pts)
+            core = _seed_component(inl & (np.abs(self._normals @ n) > np.cos(self.MAX_TURN)), seed_px)
+            if core is None:
+                return None
+            # the edge pixels (whose normals mix in the background) back, within GROW pixels of the core
+            grown = ndimage.binary_dilation(core, _FOUR, iterations=self.GROW) & inl
+            return _seed_component(grown, np.flatnonzero(core.ravel())[:1])
+        return _seed_component(inl, seed_px)
+
+
+def _seed_component(mask, seed_px):
+    """The 4-connected component of ``mask`` (h, w) holding most of the pixels ``seed_px``, or None."""
+    lab, _ = ndimage.label(mask, _FOUR)
+    hits = lab.ravel()[seed_px]
+    hits = hits[hits > 0]
+    return None if len(hits) == 0 else lab == np.bincount(hits).argmax()
 
 
 def label_depth(image, K, seed, pattern, radius=None, threshold=0.01, max_rms=0.004, stride=STRIDE,
@@ -195,7 +239,8 @@ def label_depth(image, K, seed, pattern, radius=None, threshold=0.01, max_rms=0.
     rng = np.random.default_rng(rng_seed)
     excluded = np.zeros(z.shape, dtype=bool)
     why = "seed off the board (no depth within {:.2f} m of it)".format(radius)
-    for _ in range(MAX_PLANES):
+    for attempt in range(2 * MAX_PLANES):
+        facing = attempt % 2 == 1  # a region too large is first retried with the surface normals
         near = np.flatnonzero(((dist < radius) & ~excluded).ravel())
         if len(near) < 3:
             return _none(seed, why)
@@ -207,11 +252,11 @@ def label_depth(image, K, seed, pattern, radius=None, threshold=0.01, max_rms=0.
         if best is None:
             return _none(seed, why)
         n, a = best
-        mask = im.region(n, a, threshold, excluded, core)
+        mask = im.region(n, a, threshold, excluded, core, facing)
         if mask is None or mask.sum() < 3:
             return _none(seed, why)
         n, a = _fit_plane(im.pts[mask])
-        mask = im.region(n, a, threshold, excluded, core) if mask.sum() >= MIN_POINTS else mask
+        mask = im.region(n, a, threshold, excluded, core, facing) if mask.sum() >= MIN_POINTS else mask
         if mask is None:
             return _none(seed, why)
         B = im.pts[mask]
@@ -220,8 +265,9 @@ def label_depth(image, K, seed, pattern, radius=None, threshold=0.01, max_rms=0.
         c = B.mean(axis=0)
         axes = np.linalg.eigh(np.cov((B - c).T))[1][:, 1:].T if len(B) >= 3 else np.eye(3)[:2]
         length = float(np.max(np.ptp((B - c) @ axes.T, axis=0))) if len(B) >= 3 else 0.0
-        if length > 1.15 * im.diag:  # a floor or a wall: set it aside and look again
-            excluded |= mask
+        if length > 1.15 * im.diag:  # a floor or a wall (or the board on one): look again, then set it aside
+            if facing:
+                excluded |= mask
             why = f"size inconsistent with the board (a flat region {length:.2f} m long, the board's diagonal " \
                   f"is {im.diag:.2f} m)"
             continue
