@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
+from ..dataset.atom_keys import SCAN_INLINE, atom_header, joint_record
 from ..errors import AtomError, CollectError, DatasetError
 from .buffer import Frame, FrameBuffer
 from .labelling.camera import detect_corners
@@ -97,15 +98,19 @@ class Collector:
         Seconds (wall clock) a save waits for its messages' labels.
     max_frames, max_span : int, float
         Buffer bounds per sensor: frames, and seconds of stamps.
+    description : geometry.Robot, optional
+        The robot description: each stored joint position then carries its URDF joint (type, axis,
+        origin, links; the dataset's joint record).
     """
 
     def __init__(self, sensors, patterns, max_duration, store, chains, extra_transforms=(), tolerances=None,
-                 label_wait=2.0, max_frames=20, max_span=2.0):
+                 label_wait=2.0, max_frames=20, max_span=2.0, description=None):
         self.sensors, self.patterns = sensors, patterns
         self.max_duration = max_duration
         self.store, self.chains, self.extra_transforms = store, chains, list(extra_transforms)
         self.tol = tolerances or Tolerances()
         self.label_wait = float(label_wait)
+        self.description = description
         self.lock = threading.Lock()        # serialises saves and deletes
         self.frames = FrameBuffer(list(sensors), max_frames, max_span)
         self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
@@ -194,19 +199,27 @@ class Collector:
     # ------------------------------------------------------------------------------ saving
     def _entry(self, item, side_files):
         s, modality, p = item.obs.sensor, self.sensors[item.obs.sensor]["modality"], item.obs.payload
+        header = atom_header(item.obs.header)
         if modality in IMAGE_MODALITIES:
             img = p["image"]
             name = f"{s}_{{key}}.png"
             side_files[name] = img
-            return {"header": item.obs.header, "height": int(img.shape[0]), "width": int(img.shape[1]),
+            return {"header": header, "height": int(img.shape[0]), "width": int(img.shape[1]),
                     "encoding": p.get("encoding", "bgr8"), "is_bigendian": 0, "data_file": name}
         if modality == "lidar3d":
             f = p["fields"]
             name = f"{s}_{{key}}.pcd"
             side_files[name] = {k: np.asarray(v) for k, v in f.items()}
-            return {"header": item.obs.header, "height": 1, "width": int(len(f["x"])),
+            return {"header": header, "height": 1, "width": int(len(f["x"])),
                     "fields": list(f), "is_dense": True, "data_file": name}
-        return dict(p["scan"], header=item.obs.header)
+        return dict(p["scan"], header=header, **SCAN_INLINE)
+
+    def _joints(self, positions, transforms):
+        """The collection's joint records (docs/dataset.md) from ``{joint: {"position": q}}``."""
+        known = self.description.joints if self.description is not None else {}
+        return {n: dict(r, **joint_record(r["position"], known.get(n), transforms))
+                if isinstance(r, dict) and isinstance(r.get("position"), (int, float)) else r
+                for n, r in positions.items()}
 
     def _transforms(self, lookup, stamp):
         out, problems = {}, []
@@ -315,7 +328,7 @@ class Collector:
             notes, problems = self._cross_check(items, labels, transforms)
             if problems:
                 return False, "not saved: " + "; ".join(problems)
-            j = joints(stamp) if callable(joints) else (joints or {})
+            j = self._joints(joints(stamp) if callable(joints) else (joints or {}), transforms)
             try:
                 key = self.store.add_collection(data, labels, transforms, j, side_files)
             except (DatasetError, OSError) as exc:

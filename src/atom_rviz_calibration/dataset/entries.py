@@ -1,6 +1,7 @@
 """The dataset's ``sensors.<name>`` entry (layout: docs/dataset.md), built in one place."""
-from ..config import MSG_TYPES
+from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..errors import DatasetError
+from .atom_keys import camera_info_topic, complete_camera_info
 
 __all__ = ["sensor_entry"]
 
@@ -21,7 +22,8 @@ def sensor_entry(name, modality, link, parent_link, child_link, topic, chain, ca
     chain : sequence of (str, str)
         ``(parent, child)`` of every transform from the world link down to ``link``.
     camera_info : dict, optional
-        A camera's sensor_msgs/CameraInfo as a dict (rgb and depth sensors).
+        A camera's sensor_msgs/CameraInfo as a dict (rgb and depth sensors); completed with the
+        fields ATOM's tools read (``header.frame_id`` = ``link`` when it has none).
 
     Returns
     -------
@@ -32,6 +34,8 @@ def sensor_entry(name, modality, link, parent_link, child_link, topic, chain, ca
     entry = {"_name": name, "modality": modality, "parent": link, "calibration_parent": parent_link,
              "calibration_child": child_link, "topic": topic, "msg_type": MSG_TYPES[modality],
              "chain": [{"key": f"{p}-{c}", "parent": p, "child": c} for p, c in chain]}
+    if modality in IMAGE_MODALITIES:
+        entry["camera_info_topic"] = camera_info_topic(topic)
     if camera_info is not None:
-        entry["camera_info"] = camera_info
+        entry["camera_info"] = complete_camera_info(camera_info, link)
     return entry

@@ -27,6 +27,7 @@ from ..collect.labelling import lidar2d as lab2d
 from ..collect.labelling import lidar3d as lab3d
 from ..config import PATTERN_TYPES
 from ..dataset import collection_key, save_dataset, sensor_entry, write_image, write_pcd
+from ..dataset.atom_keys import SCAN_INLINE, complete, joint_record, pattern_entry
 from ..fileio import atomic_write_bytes
 from . import robot
 from .config import CONFIG_FILE, DemoError, demo_config
@@ -115,7 +116,8 @@ def _lidar2d(sim, i, stop, labels, range_noise, rng):
             "angle_max": LIDAR2D["angle_max"], "angle_increment": LIDAR2D["angle_increment"],
             "time_increment": 0.0, "scan_time": 0.1, "range_min": LIDAR2D["range_min"],
             "range_max": LIDAR2D["range_max"],
-            "ranges": [round(float(r), 6) if np.isfinite(r) else no_return for r in ranges], "intensities": []}
+            "ranges": [round(float(r), 6) if np.isfinite(r) else no_return for r in ranges], "intensities": [],
+            **SCAN_INLINE}
     if labels == "detect":
         seed = sim.board_centre("lidar2d", stop.joints, stop.T_world_pattern)[:2] + rng.normal(0, 0.05, 2)
         lab = label_scan(ranges, LIDAR2D["angle_min"], LIDAR2D["angle_increment"], seed, sim.pattern,
@@ -147,8 +149,9 @@ def collection(sim, i, stop, seed, labels="perfect", image_noise=0.5, range_nois
             clouds[s]["file"] = data[s]["data_file"]
         else:
             data[s], labs[s] = _lidar2d(sim, i, stop, labels, range_noise, rng)
-    entry = {"data": data, "labels": {"pattern_1": labs}, "transforms": sim.transforms(stop.joints),
-             "joints": {name: {"position": float(q)} for name, q in stop.joints.items()}}
+    tfs = sim.transforms(stop.joints)
+    entry = {"data": data, "labels": {"pattern_1": labs}, "transforms": tfs,
+             "joints": {name: joint_record(q, sim.nominal.joints.get(name), tfs) for name, q in stop.joints.items()}}
     return entry, clouds
 
 
@@ -234,10 +237,11 @@ def assemble(sim, stops, cfg, seed, labels="perfect", image_noise=0.5, range_noi
             progress(i + 1, len(stops))
     dataset = {"_metadata": {"version": "3.0", "date": DATE, "user": "atom_rviz_calibration demo",
                              "generator": "atom_rviz_calibration.demo.maker", "collections_count": len(stops),
+                             "package_name": cfg.get("package_name") or "atom_rviz_calibration",
                              "demo": {"seed": seed, "labels": labels}},
                "calibration_config": cfg, "sensors": _sensors_entry(sim, cfg), "collections": collections,
-               "patterns": {"pattern_1": sim.pattern.to_json()}}
-    return dataset, clouds
+               "patterns": {"pattern_1": pattern_entry(sim.pattern)}}
+    return complete(dataset), clouds
 
 
 def _copy_config(dest, pattern_type, scenario="board"):

@@ -40,8 +40,9 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
     held : bool
         The held-board scenario (the mount is the additional transform ``pattern_mount``).
     joint_records : bool
-        Also write ATOM's joint fields (``joint_type``, ``axis``, ``parent_link``, ``child_link``) into
-        every collection's joint records, so no description is needed.
+        Keep ATOM's joint fields (``joint_type``, ``axis``, ``parent_link``, ``child_link``, ...) in
+        every collection's joint records, so no description is needed; else the records hold
+        ``position`` only.
 
     Returns
     -------
@@ -69,11 +70,13 @@ def make_arm_dataset(n=20, seed=0, biases=None, origin_errors=None, calibrate=No
     cfg["joints"] = demo_joints(biases, origin_errors) if calibrate is None else calibrate
     dataset, fields = assemble(sim, stops, cfg, seed, "perfect", image_noise, range_noise)
     clouds = {(c, s): np.column_stack([f["x"], f["y"], f["z"]]) for c, per in fields.items() for s, f in per.items()}
-    if joint_records:
-        for col in dataset["collections"].values():
-            for name, rec in col["joints"].items():
-                j = nominal.joints[name]
-                rec.update(joint_type=j.type, axis=j.axis.tolist(), parent_link=j.parent, child_link=j.child)
+    for col in dataset["collections"].values():
+        for name, rec in col["joints"].items():
+            if not joint_records:  # positions only, as a writer without the description records them
+                col["joints"][name] = {"position": rec["position"]}
+                continue
+            j = nominal.joints[name]
+            rec.update(joint_type=j.type, axis=j.axis.tolist(), parent_link=j.parent, child_link=j.child)
     truth = {"sensors": {s: true.joints[j].origin for s, j in robot.ATOMIC_JOINTS.items()}, "joints": {},
              "additional_tfs": {name: true.joints[j].origin for name, j in held_scenario.ADDITIONAL.items()} if held else {}}
     for name in robot.ARM_JOINTS:

@@ -9,6 +9,7 @@ Returns the dataset dict (docs/dataset.md layout, clouds kept in memory) plus th
 import numpy as np
 
 from ..dataset import sensor_entry
+from ..dataset.atom_keys import SCAN_INLINE, complete, pattern_entry
 from ..geometry import (Pattern, concat, invert, matrix_from_rotvec, matrix_from_rpy, perturb, trans_quat_from_matrix,
                         transform, xyz_rpy_from_matrix)
 from ..optim import camera as cam
@@ -135,7 +136,7 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
             parent, child, nom = NOMINAL[s]
             tfs[f"{parent}-{child}"] = _tf(nom, parent, child)
             T_w_parent = {"tripod_top": T_tripod, "ee_link": T_w_ee, "base_link": np.eye(4)}[parent]
-            stamp = {"header": {"stamp": {"secs": i, "nsecs": 0}, "frame_id": s}}
+            stamp = {"header": {"seq": i, "stamp": {"secs": i, "nsecs": 0}, "frame_id": s}}
             if MODALITY[s] == "rgb":
                 tfs[f"{child}-{s}_optical"] = _tf(transform(OPTICAL), child, f"{s}_optical")
                 T_w_cam = T_w_parent @ true[s] @ transform(OPTICAL)
@@ -158,7 +159,7 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
                         ranges[j] = float(np.linalg.norm(p))
                     a_inc = step
                     data[s] = dict(stamp, angle_min=a0, angle_max=a0 + a_inc * (nbeams - 1), angle_increment=a_inc,
-                                   range_min=0.05, range_max=30.0, ranges=ranges)
+                                   range_min=0.05, range_max=30.0, ranges=ranges, **SCAN_INLINE)
                     labels[s] = {"detected": len(idx) > 0, "idxs": idx.tolist(),
                                  "idxs_limit_points": idx[lim].tolist()}
                 else:
@@ -192,10 +193,11 @@ def make_synthetic(n_collections=20, seed=0, image_noise=0.5, range_noise=0.01, 
                                     dict(INFO) if MODALITY[s] == "rgb" else None)
     cfg = {"world_link": "world", "anchored_sensor": anchored,
            "calibration_patterns": {"pattern_1": pcfg, **({"wall": dict(WALL)} if wall else {})}, "sensors": {}}
-    dataset = {"_metadata": {"version": "3.0"}, "calibration_config": cfg, "sensors": sensors_d,
+    dataset = {"_metadata": {"version": "3.0", "date": "2026-01-01T00:00:00", "user": "synthetic"},
+               "calibration_config": cfg, "sensors": sensors_d,
                "collections": collections,
-               "patterns": {"pattern_1": pattern.to_json(), **({"wall": pattern.to_json()} if wall else {})}}
-    return dataset, clouds, dict({"sensors": true, "pattern": poses}, **({"wall": T_WALL} if wall else {}))
+               "patterns": {"pattern_1": pattern_entry(pattern), **({"wall": pattern_entry(pattern)} if wall else {})}}
+    return complete(dataset), clouds, dict({"sensors": true, "pattern": poses}, **({"wall": T_WALL} if wall else {}))
 
 
 def cv2_project(points, K, D):
