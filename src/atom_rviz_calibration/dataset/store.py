@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import DatasetError
 from . import file as ds
+from .atom_keys import complete as complete_atom_keys
 from .file import MAX_DEPTH, too_deep
 from .check import check_collection
 from .files import check_side_file_name, write_image, write_pcd
@@ -126,6 +127,7 @@ class DatasetStore:
             meta.update(version=ds.DATASET_VERSION, generator="atom_rviz_calibration", user=_user(),
                         date=datetime.datetime.now().isoformat(timespec="seconds"),
                         collections_count=len(self._dataset["collections"]))
+            complete_atom_keys(self._dataset)  # the keys ATOM's tools read (dataset/atom_keys.py)
             return ds.save_dataset(self._dataset, self.path)
 
     def _referenced_files(self, exclude=None):
