@@ -159,6 +159,14 @@ class TestCollectData(unittest.TestCase):
         r = self.delete("001")
         self.assertFalse(r.success)
         self.assertIn("does not exist", r.message)
+        # ATOM's panel names collections without their zero padding
+        r = self.delete("1")
+        self.assertFalse(r.success)
+        self.assertIn("'1' does not exist", r.message)
+        r = self.delete("0")
+        self.assertTrue(r.success, r.message)
+        self.assertIn("deleted collection 000", r.message)
+        self.assertNotIn("000", self.dataset()["collections"])
 
     def test_3_concurrent_saves_never_corrupt(self):
         current_stop(fresh=True)

@@ -247,5 +247,32 @@ class TestInitialEstimate(unittest.TestCase):
         self.assertTrue(any(m.name == NS for m in logged), "no log line of the node seen on /rosout")
 
 
+    def test_9_atom_panels_pose_without_a_rotation_moves_the_translation_only(self):
+        # ATOM's own panel: no frame_id, its roll / pitch / yaw boxes in x / y / z and w = 0
+        logged = []
+        sub = rospy.Subscriber("/rosout", Log, logged.append)
+        time.sleep(1.0)
+        T0 = self.lookup()
+        T_want = T0.copy()
+        T_want[:3, 3] += [0.05, 0.0, -0.02]
+        fb = InteractiveMarkerFeedback(client_id="/rviz/MoveSensors-InteractiveMarker", marker_name=SENSOR,
+                                       event_type=InteractiveMarkerFeedback.POSE_UPDATE, menu_entry_id=0)
+        fb.pose.position.x, fb.pose.position.y, fb.pose.position.z = T_want[:3, 3]
+        self.pub.publish(fb)  # orientation all zeros
+        dt, dr = tf.transform_error(self.wait_tf(T_want), T_want)
+        self.assertLess(dt, 1e-5)
+        self.assertLess(dr, 1e-5)  # the rotation kept
+        deadline, status = time.time() + 10, ""
+        while "kept the current rotation" not in status and time.time() < deadline:
+            status = rospy.wait_for_message(NS + "/status", String, timeout=10).data
+            time.sleep(0.1)
+        self.assertIn(f"sensor '{SENSOR}'", status)
+        self.assertIn("is all zeros", status)
+        time.sleep(1.0)
+        sub.unregister()
+        warned = [m.msg for m in logged if m.name == NS and m.level == Log.WARN and "kept the current rotation" in m.msg]
+        self.assertTrue(warned, "no warning on /rosout")
+
+
 if __name__ == "__main__":
     rostest.rosrun("atom_rviz_calibration", "backend_initial_estimate", TestInitialEstimate, sys.argv)

@@ -22,7 +22,7 @@ QUAT_NORM_TOLERANCE = 1e-2
 MAX_TRANSLATION = 1e4
 
 
-def pose_from_msg_values(trans, quat, what="pose"):
+def pose_from_msg_values(trans, quat, what="pose", current=None):
     """Validate a pose (as it arrives from a message) and return ``T`` (4, 4).
 
     Parameters
@@ -31,6 +31,11 @@ def pose_from_msg_values(trans, quat, what="pose"):
     quat : sequence of 4 floats ``[x, y, z, w]``; must be unit within :data:`QUAT_NORM_TOLERANCE`
     what : str
         Named in the error message.
+    current : ndarray (4, 4), optional
+        The pose being replaced. With it, a quaternion that is all zeros, or that has ``w = 0``
+        and is not unit (ATOM's panel writes roll / pitch / yaw into x / y / z and leaves w at 0),
+        moves the translation only: ``T`` keeps ``current``'s rotation (see
+        :func:`rotation_kept_warning`).
 
     Raises
     ------
@@ -44,13 +49,34 @@ def pose_from_msg_values(trans, quat, what="pose"):
                                    f"got {t.size} and {q.size}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
         raise InitialEstimateError(f"{what}: not finite (translation {t.tolist()}, quaternion {q.tolist()})")
+    if np.any(np.abs(t) > MAX_TRANSLATION):
+        raise InitialEstimateError(f"{what}: translation {t.tolist()} m exceeds {MAX_TRANSLATION} m")
     n = float(np.linalg.norm(q))
+    if current is not None and keeps_rotation(q):
+        T = np.array(current, dtype=float)
+        T[:3, 3] = t
+        return T
     if abs(n - 1.0) > QUAT_NORM_TOLERANCE:
         raise InitialEstimateError(f"{what}: quaternion norm is {n:.4g}, expected 1 "
                                    f"(tolerance {QUAT_NORM_TOLERANCE})")
-    if np.any(np.abs(t) > MAX_TRANSLATION):
-        raise InitialEstimateError(f"{what}: translation {t.tolist()} m exceeds {MAX_TRANSLATION} m")
     return matrix_from_trans_quat(t, q / n)
+
+
+def keeps_rotation(quat):
+    """Whether a pose update's quaternion ``[x, y, z, w]`` is no rotation and so leaves the current
+    one: all zeros, or ``w = 0`` with a norm that is not 1 (ATOM's panel sends roll / pitch / yaw in
+    x / y / z and w = 0). A unit quaternion with w = 0 is a half-turn and is applied."""
+    q = np.asarray(quat, dtype=float).reshape(-1)
+    return q.shape == (4,) and bool(np.all(np.isfinite(q))) and q[3] == 0.0 \
+        and abs(float(np.linalg.norm(q)) - 1.0) > QUAT_NORM_TOLERANCE
+
+
+def rotation_kept_warning(sensor, quat):
+    """The warning of a pose update whose rotation was not applied (see :func:`keeps_rotation`)."""
+    q = [float(v) for v in np.asarray(quat, dtype=float).reshape(-1)]
+    kind = "is all zeros" if not any(q) else f"has w = 0 and norm {np.linalg.norm(q):.4g}"
+    return (f"sensor '{sensor}': the pose's quaternion {q} {kind} (not a rotation): moved to the new translation, "
+            "kept the current rotation")
 
 
 class AtomicJoint:
@@ -133,13 +159,21 @@ class SensorPoses:
     def set_pose_values(self, sensor, trans, quat, frame_id=None):
         """Validated update from message values (see :func:`pose_from_msg_values`).
 
-        ``frame_id``, when given and not empty, must be the sensor's ``parent_link``.
+        ``frame_id``, when given and not empty, must be the sensor's ``parent_link``. A quaternion
+        that is no rotation (all zeros, or w = 0 and not unit: :func:`keeps_rotation`) moves the
+        translation and keeps the current rotation.
+
+        Returns
+        -------
+        str or None
+            A warning to show when the rotation was kept, else None.
         """
         self._require(sensor)
         j = self.joints[sensor]
         if frame_id and frame_id.lstrip("/") != j.parent:
             raise InitialEstimateError(f"sensor '{sensor}': pose is in frame '{frame_id}', expected '{j.parent}'")
-        self.set_pose(sensor, pose_from_msg_values(trans, quat, f"sensor '{sensor}' pose"))
+        self.set_pose(sensor, pose_from_msg_values(trans, quat, f"sensor '{sensor}' pose", self._current[sensor]))
+        return rotation_kept_warning(sensor, quat) if keeps_rotation(quat) else None
 
     def reset(self, sensor):
         """Restore ``sensor``'s last saved pose."""

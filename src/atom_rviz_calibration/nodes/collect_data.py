@@ -40,6 +40,7 @@ from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..dataset import DatasetStore, sensor_entry
+from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
@@ -312,7 +313,8 @@ class CollectDataNode:
         return SaveCollectionResponse(success=ok, message=message)
 
     def on_delete(self, req):
-        ok, message = self.collector.delete(req.collection_name)
+        key, why = resolve_collection_name(req.collection_name, self.collector.store.keys())
+        ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         return DeleteCollectionResponse(success=ok, message=message)
 

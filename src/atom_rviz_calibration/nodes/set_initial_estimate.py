@@ -210,11 +210,15 @@ class SetInitialEstimateNode:
         with self.lock:
             trans, quat = pose_to_trans_quat(fb.pose)
             try:
-                self.poses.set_pose_values(fb.marker_name, trans, quat, fb.header.frame_id)
+                warning = self.poses.set_pose_values(fb.marker_name, trans, quat, fb.header.frame_id)
             except AtomError as exc:
                 rospy.logwarn("set_initial_estimate: ignoring pose update: %s", exc)
                 self._refresh([fb.marker_name] if fb.marker_name in self.poses.joints else None)
                 return
+            if warning:  # the rotation kept: say so, and show it on the marker
+                rospy.logwarn("set_initial_estimate: %s", warning)
+                self.status_pub.publish(String(warning))
+                self._refresh([fb.marker_name])
         self.broadcast()
 
     def _answer(self, success, message):
