@@ -145,6 +145,28 @@ def test_collector_without_a_description_keeps_positions_only(tmp_path):
     assert missing == ["collections.000.joints.elbow_joint." + k for k in ak.JOINT_KEYS[1:]]
 
 
+def test_store_fills_bare_joint_records_from_the_configs_description(tmp_path):
+    (tmp_path / "robot.urdf").write_text(robot.nominal_urdf())
+    cfg = dict(CFG, description_path=str(tmp_path / "robot.urdf"))
+    chains = {s: [(j.parent, j.child) for j in SIM.nominal.chain("world", c["link"])] for s, c in SENSORS.items()}
+    sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"], c["topic_name"],
+                                       chains[s]) for s, c in SENSORS.items()}
+    store = DatasetStore(str(tmp_path / "ds"), cfg, sensors_section)
+    c = col.Collector(SENSORS, PATTERNS, 0.5, store, chains, [("world", "pattern_link")])  # no description
+    fill(c, STOPS[0])
+    q = STOPS[0].joints["elbow_joint"]
+    ok, msg = c.save(nominal_lookup(STOPS[0].joints), {"elbow_joint": {"position": q}, "no_such_joint": {"position": 1.0}})
+    assert ok, msg
+    coll = load_dataset(tmp_path / "ds")["collections"]["000"]
+    joints = coll["joints"]
+    rec = joints["elbow_joint"]
+    assert rec["position"] == q and rec["joint_type"] == "revolute" and rec["transform_key"] is not None
+    T = matrix_from_trans_quat(**{k: coll["transforms"][rec["transform_key"]][k] for k in ("trans", "quat")})
+    dt, dr = transform_error(joint_transform(rec), T)
+    assert dt < 1e-9 and dr < 1e-6, (dt, dr)  # origin and axis are the description's (TF agrees)
+    assert joints["no_such_joint"] == {"position": 1.0}  # not in the description: left as recorded
+
+
 def _strip(ds):
     """The dataset as older versions of this package wrote it (no ATOM-only keys)."""
     ds = copy.deepcopy(ds)

@@ -6,6 +6,7 @@ None of these keys is required by this package's loader: a dataset without them 
 Pure Python (numpy, OpenCV); never imports rospy.
 """
 import math
+import os
 
 import numpy as np
 
@@ -204,9 +205,10 @@ def pattern_guess(collection, sensors, name, pattern_cfg):
 def complete(dataset):
     """Add, in place, the ATOM keys a dataset can derive from itself; keeps every existing value.
 
-    Top-level ``additional_sensor_data`` ({}), ``_metadata.package_name`` (the config's, else the
-    ``robot_name`` / null), each camera's ``camera_info_topic`` and full ``camera_info``, each
-    collection's ``additional_data`` ({}), each pattern's ATOM geometry and its
+    Top-level ``additional_sensor_data`` ({}), ``_metadata.package_name`` (the config's, else
+    null), each camera's ``camera_info_topic`` and full ``camera_info``, each collection's
+    ``additional_data`` ({}), the URDF joint of joint records that hold a position only (from
+    ``calibration_config.description_path``, parsed once), each pattern's ATOM geometry and its
     ``transforms_initial`` of every collection that has none (and none of deleted collections).
     Cheap when nothing is new (a save calls it).
 
@@ -228,6 +230,7 @@ def complete(dataset):
     for c in collections.values():
         if isinstance(c, dict):
             c.setdefault("additional_data", {})
+    _complete_joints(collections, cfg.get("description_path"))
     patterns = dataset.setdefault("patterns", {})
     for name, pcfg in (cfg.get("calibration_patterns") or {}).items():
         entry = patterns.get(name)
@@ -252,6 +255,35 @@ def complete(dataset):
                 except _NO_GUESS:  # values the loader's checks let through but no pose can come from
                     guesses[key] = {"detected": False}
     return dataset
+
+
+_DESCRIPTIONS = {}  # (path, mtime) -> Robot or None: parsed once per file version
+
+
+def _description(path):
+    """The robot description at ``path`` (cached), or None when there is none or it cannot be read."""
+    from ..geometry import Robot  # noqa: PLC0415
+    try:
+        key = (path, os.path.getmtime(path))
+    except (OSError, TypeError, ValueError):
+        return None
+    if key not in _DESCRIPTIONS:
+        try:
+            _DESCRIPTIONS[key] = Robot.from_file(path)
+        except (AtomError, OSError, ValueError):
+            _DESCRIPTIONS[key] = None
+    return _DESCRIPTIONS[key]
+
+
+def _complete_joints(collections, description_path):
+    """Joint records holding a position only get their URDF joint from the config's description."""
+    bare = [(c, n, r) for c in collections.values() if isinstance(c, dict) and isinstance(c.get("joints"), dict)
+            for n, r in c["joints"].items() if isinstance(r, dict) and "joint_type" not in r
+            and isinstance(r.get("position"), (int, float)) and not isinstance(r.get("position"), bool)]
+    robot = _description(description_path) if bare else None
+    for c, name, rec in bare if robot is not None else ():
+        full = joint_record(rec["position"], robot.joints.get(name), c.get("transforms"))
+        c["joints"][name] = dict(full, **rec)
 
 
 _NO_GUESS = (AtomError, TypeError, ValueError, KeyError, IndexError, AttributeError, np.linalg.LinAlgError)
