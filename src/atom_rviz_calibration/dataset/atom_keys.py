@@ -227,10 +227,10 @@ def complete(dataset):
             if isinstance(sensor.get("camera_info"), dict) and isinstance(sensor["camera_info"].get("header", {}), dict):
                 sensor["camera_info"] = complete_camera_info(sensor["camera_info"], sensor.get("parent"))
     collections = dataset.get("collections") or {}
-    for c in collections.values():
-        if isinstance(c, dict):
-            c.setdefault("additional_data", {})
-    _complete_joints(collections, cfg.get("description_path"))
+    new = [c for c in collections.values() if isinstance(c, dict) and "additional_data" not in c]
+    _complete_joints(new, cfg.get("description_path"))  # only once per collection: cheap at thousands
+    for c in new:
+        c["additional_data"] = {}
     patterns = dataset.setdefault("patterns", {})
     for name, pcfg in (cfg.get("calibration_patterns") or {}).items():
         entry = patterns.get(name)
@@ -277,7 +277,7 @@ def _description(path):
 
 def _complete_joints(collections, description_path):
     """Joint records holding a position only get their URDF joint from the config's description."""
-    bare = [(c, n, r) for c in collections.values() if isinstance(c, dict) and isinstance(c.get("joints"), dict)
+    bare = [(c, n, r) for c in collections if isinstance(c.get("joints"), dict)
             for n, r in c["joints"].items() if isinstance(r, dict) and "joint_type" not in r
             and isinstance(r.get("position"), (int, float)) and not isinstance(r.get("position"), bool)]
     robot = _description(description_path) if bare else None
