@@ -84,6 +84,9 @@ def test_a_failed_export_fails_the_run_and_still_writes_the_dataset(layout):
     assert res["outputs"]["json"] == str(out / "ds" / "dataset.json")
     assert load_dataset(res["outputs"]["json"])["collections"]
     assert res["sensors"]  # the estimate is still reported
+    for c in d["collections"].values():  # joint records as a writer without the description leaves them
+        c["joints"] = {n: {"position": r["position"]} for n, r in c["joints"].items()}
+    save_dataset(d, str(path))
     code = calibrate_cli.main(["-json", str(path), "-rf", str(out / "results.json")])
     res = json.loads((out / "results.json").read_text())
     assert code == 2 and "calibration_config.joints.shoulder_lift_joint: the joint's type and axis are not in the " \

@@ -159,10 +159,23 @@ def _in_root(transforms, frame):
 
 
 def _pnp(X, uv, info):
-    """T_camera_pattern (4, 4) by solvePnP with the camera's intrinsics; None when it fails."""
-    from ..optim.camera import intrinsics_from_camera_info  # noqa: PLC0415 (optim imports dataset)
-    from ..optim.initial import pnp  # noqa: PLC0415
-    return pnp(np.asarray(X, dtype=float), np.asarray(uv, dtype=float), *intrinsics_from_camera_info(info))
+    """T_camera_pattern (4, 4) from planar corners ``X`` (n, 3) seen at ``uv`` (n, 2) px, with the
+    camera's ``K`` / ``D`` (``equidistant``: fisheye); None when OpenCV finds no pose."""
+    import cv2  # noqa: PLC0415
+    K = np.asarray(info["K"], dtype=float).reshape(3, 3)
+    dist = np.asarray(info.get("D") or [], dtype=float).ravel()
+    img = np.ascontiguousarray(uv, dtype=float).reshape(-1, 1, 2)
+    try:
+        if info.get("distortion_model") == "equidistant":
+            img = cv2.fisheye.undistortPoints(img, K, np.resize(dist, 4), P=K)
+            dist = np.zeros(0)
+        found, rvec, tvec = cv2.solvePnP(np.ascontiguousarray(X, dtype=float).reshape(-1, 1, 3), img, K, dist,
+                                         flags=cv2.SOLVEPNP_IPPE)
+    except cv2.error:
+        return None
+    if not found:
+        return None
+    return np.vstack([np.column_stack([cv2.Rodrigues(rvec)[0], tvec.ravel()]), [0.0, 0.0, 0.0, 1.0]])
 
 
 def pattern_guess(collection, sensors, name, pattern_cfg):
@@ -220,7 +233,8 @@ def complete(dataset):
     cfg = dataset.get("calibration_config") or {}
     dataset.setdefault("additional_sensor_data", {})
     meta = dataset.setdefault("_metadata", {})
-    meta.setdefault("package_name", cfg.get("package_name") or None)
+    if not meta.get("package_name"):
+        meta["package_name"] = cfg.get("package_name") or None
     for name, sensor in (dataset.get("sensors") or {}).items():
         if isinstance(sensor, dict) and sensor.get("modality") in _IMAGE:
             sensor.setdefault("camera_info_topic", camera_info_topic(sensor.get("topic")))
