@@ -272,6 +272,13 @@ class TestInitialEstimate(unittest.TestCase):
         sub.unregister()
         warned = [m.msg for m in logged if m.name == NS and m.level == Log.WARN and "kept the current rotation" in m.msg]
         self.assertTrue(warned, "no warning on /rosout")
+        # its Reset button: MENU_SELECT entry 1 on "<sensor>_menu", no frame_id (test_8 left the saved poses)
+        fb = InteractiveMarkerFeedback(client_id="/rviz/MoveSensors-InteractiveMarker", marker_name=f"{SENSOR}_menu",
+                                       event_type=InteractiveMarkerFeedback.MENU_SELECT, menu_entry_id=1)
+        self.pub.publish(fb)
+        dt, dr = tf.transform_error(self.wait_tf(T0), T0)
+        self.assertLess(dt, 1e-5)
+        self.assertLess(dr, 1e-5)
 
 
 if __name__ == "__main__":
