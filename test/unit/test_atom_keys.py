@@ -192,6 +192,7 @@ def test_datasets_without_the_atom_keys_still_load(tmp_path):
     save_dataset(old, str(tmp_path))
     back = load_dataset(str(tmp_path))
     assert back["collections"].keys() == ds["collections"].keys()
+    assert ak.missing_atom_keys(ak.complete(back)) == []  # and the next save of the store completes them
 
 
 def test_missing_keys_are_named():

@@ -220,7 +220,7 @@ def complete(dataset):
 
     Top-level ``additional_sensor_data`` ({}), ``_metadata.package_name`` (the config's, else
     null), each camera's ``camera_info_topic`` and full ``camera_info``, each collection's
-    ``additional_data`` ({}), the URDF joint of joint records that hold a position only (from
+    ``additional_data`` ({}), headers' ``seq`` and inline scans' ``data``, the URDF joint of joint records that hold a position only (from
     ``calibration_config.description_path``, parsed once), each pattern's ATOM geometry and its
     ``transforms_initial`` of every collection that has none (and none of deleted collections).
     Cheap when nothing is new (a save calls it).
@@ -245,6 +245,11 @@ def complete(dataset):
     _complete_joints(new, cfg.get("description_path"))  # only once per collection: cheap at thousands
     for c in new:
         c["additional_data"] = {}
+        for d in (c.get("data") or {}).values() if isinstance(c.get("data"), dict) else ():
+            if isinstance(d, dict) and isinstance(d.get("header"), dict):
+                d["header"].setdefault("seq", 0)
+            if isinstance(d, dict) and "ranges" in d and "data" not in d and "data_file" not in d:
+                d.update(SCAN_INLINE)
     patterns = dataset.setdefault("patterns", {})
     for name, pcfg in (cfg.get("calibration_patterns") or {}).items():
         entry = patterns.get(name)
