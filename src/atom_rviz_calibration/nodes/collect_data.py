@@ -6,7 +6,9 @@ message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, 
 and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
+(``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
+:mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
@@ -29,7 +31,7 @@ import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
 from std_msgs.msg import Header
-from std_srvs.srv import SetBool, SetBoolResponse
+from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 from atom_rviz_calibration.msg import CollectReadiness
@@ -39,11 +41,13 @@ from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionRespons
 from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
+from ..config.reload import COLLECT_DATA_LIVE, reload_answer
 from ..dataset import DatasetStore, sensor_entry
 from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
+from .collection_view import CollectionView
 from .node_main import load_node_config, path_param, run_node
 
 
@@ -125,6 +129,7 @@ class CollectDataNode:
     def __init__(self):
         self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
+        self.robot = robot
         world = self.cfg["world_link"]
         sensors = self.cfg["sensors"]
         self.output = path_param("~output", os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
@@ -170,7 +175,9 @@ class CollectDataNode:
         self.services = [rospy.Service("~save_collection", SaveCollection, self.on_save),
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
-                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save)]
+                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save),
+                         rospy.Service("~reload_config", Trigger, self.on_reload)]
+        self.view = CollectionView(self)
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
                       "= %s s; still: %g px / %g m per frame over %g s; auto_save %s", len(sensors), ", ".join(sensors),
@@ -303,6 +310,8 @@ class CollectDataNode:
             self._refresh_store()
         ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.view.changed()
         return ok, message
 
     def on_save(self, req):
@@ -316,11 +325,36 @@ class CollectDataNode:
         key, why = resolve_collection_name(req.collection_name, self.collector.store.keys())
         ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.view.changed()
         return DeleteCollectionResponse(success=ok, message=message)
 
     def on_get(self, req):
         with self.collector.lock:
             return GetDatasetResponse(success=True, dataset_json=self.collector.store.to_json())
+
+    def on_reload(self, req):
+        """Re-read the saved config: apply what can change live (max_duration_between_msgs,
+        throttle), else say which keys need a restart."""
+        try:
+            new = load_node_config(rospy.get_param("~config"))
+        except AtomError as exc:
+            return TriggerResponse(False, "collect_data: the saved config cannot be used: "
+                                          + str(exc).replace("\n", "; "))
+        ok, message, applied = reload_answer("collect_data", self.cfg, new, live=COLLECT_DATA_LIVE)
+        if ok and applied:
+            with self.collector.lock:
+                self.collector.max_duration = new.get("max_duration_between_msgs")
+                for s, w in self.workers.items():
+                    t = new["sensors"][s].get("throttle")
+                    w.period = 1.0 / float(t) if t else 0.0
+                self.cfg = new
+                self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
+                                                    {n: p.to_json() for n, p in self.patterns.items()})
+        elif ok:
+            self.cfg = new
+        (rospy.loginfo if ok else rospy.logwarn)("%s", message)
+        return TriggerResponse(ok, message)
 
     def on_set_auto_save(self, req):
         self.auto_save = bool(req.data)
