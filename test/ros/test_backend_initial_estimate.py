@@ -98,6 +98,9 @@ class TestInitialEstimate(unittest.TestCase):
                          [(1, "Reset lidar3d to initial configuration")])
         names = rosservice.get_service_list()
         self.assertIn(f"{NS}/hand_camera/set_sensor_interactive_marker", names)
+        # the original ATOM panel lists the sensors from the parameter server
+        self.assertEqual(rospy.get_param("/sensors/hand_camera/parent_link"), "ee_link")
+        self.assertEqual(rospy.get_param("/sensors/lidar2d/topic_name"), "/lidar2d/scan")
         self.assertFalse([n for n in names if n.startswith(f"{NS}/world_camera/")], names)
 
     def test_1b_atomic_tf_rate_at_least_10_hz(self):

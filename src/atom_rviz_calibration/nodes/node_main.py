@@ -95,3 +95,15 @@ def run_node(name, node_class):
         return EXIT_INTERNAL
     rospy.spin()
     return 0
+
+
+def publish_sensor_params(cfg):
+    """Put the config's sensors on the parameter server as ``/sensors/<name>/<key>`` (the keys
+    with a value): the original ATOM RViz panel lists the sensors from there. Failures are logged."""
+    sensors = {name: {k: v for k, v in (entry or {}).items() if isinstance(v, (str, int, float)) and not
+                      isinstance(v, bool)} for name, entry in (cfg.get("sensors") or {}).items()}
+    try:
+        rospy.set_param("/sensors", sensors)
+    except Exception as exc:  # noqa: BLE001 - a master that refuses is not fatal for this node
+        rospy.logwarn("could not put the sensors on the parameter server (/sensors): %s", exc)
+

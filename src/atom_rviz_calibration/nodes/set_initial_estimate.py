@@ -49,7 +49,7 @@ from ..config import IMAGE_MODALITIES
 from ..config.reload import INITIAL_ESTIMATE_USES, reload_answer
 from ..errors import AtomError, ConfigError, Problem
 from ..geometry import load_description, trans_quat_from_matrix
-from .node_main import EXIT_BAD_INPUT, load_node_config, param, path_param, run_node
+from .node_main import EXIT_BAD_INPUT, load_node_config, param, path_param, publish_sensor_params, run_node
 from .ros_conversions import pose_to_trans_quat, trans_quat_to_pose, trans_quat_to_transform
 
 MENU_SAVE, MENU_RESET_ALL, MENU_RESET_ONE = 1, 2, 1
@@ -82,6 +82,7 @@ class SetInitialEstimateNode:
     def __init__(self):
         self.lock = threading.RLock()
         self.cfg = load_node_config(rospy.get_param("~config"))
+        publish_sensor_params(self.cfg)  # for the original ATOM panel
         self.robot, self.text, self.expanded, self.description_path = load_description(
             self.cfg, rospy.get_param("robot_description", None))
         self.poses = ie.SensorPoses(self.robot, self.cfg["sensors"], self.cfg.get("anchored_sensor"))
