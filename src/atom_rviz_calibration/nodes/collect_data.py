@@ -43,6 +43,7 @@ from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..config.reload import COLLECT_DATA_LIVE, reload_answer
 from ..dataset import DatasetStore, sensor_entry
+from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
@@ -323,7 +324,8 @@ class CollectDataNode:
         return SaveCollectionResponse(success=ok, message=message)
 
     def on_delete(self, req):
-        ok, message = self.collector.delete(req.collection_name)
+        key, why = resolve_collection_name(req.collection_name, self.collector.store.keys())
+        ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
             self.view.changed()
