@@ -118,7 +118,8 @@ def test_complete_follows_added_and_deleted_collections():
 def test_collector_and_store_write_every_atom_key(tmp_path):
     chains = {s: [(j.parent, j.child) for j in SIM.nominal.chain("world", c["link"])] for s, c in SENSORS.items()}
     sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"], c["topic_name"],
-                                       chains[s], robot.camera_info_dict(s) if s in robot.CAMERAS else None)
+                                       chains[s], robot.camera_info_dict(s)
+                                       if s in {**robot.CAMERAS, **robot.DEPTH_CAMERAS} else None)
                        for s, c in SENSORS.items()}
     store = DatasetStore(str(tmp_path), CFG, sensors_section, {n: p.to_json() for n, p in PATTERNS.items()})
     c = col.Collector(SENSORS, PATTERNS, 0.5, store, chains, [("world", "pattern_link")], description=SIM.nominal)
