@@ -17,6 +17,7 @@ import numpy as np
 
 from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
 from ..dataset.atom_keys import SCAN_INLINE, atom_header, joint_record
+from ..dataset.files import ATOM_DEPTH_SCALE, depth_png
 from ..errors import AtomError, CollectError, DatasetError
 from .buffer import Frame, FrameBuffer
 from .labelling.camera import detect_corners
@@ -208,6 +209,13 @@ class Collector:
     def _entry(self, item, side_files):
         s, modality, p = item.obs.sensor, self.sensors[item.obs.sensor]["modality"], item.obs.payload
         header = atom_header(item.obs.header)
+        if modality == "depth":  # ATOM's side file: uint16 tenths of a millimetre
+            img = depth_png(p["image"])
+            name = f"{s}_{{key}}.png"
+            side_files[name] = img
+            return {"header": header, "height": int(img.shape[0]), "width": int(img.shape[1]),
+                    "encoding": "16UC1", "is_bigendian": 0, "step": 2 * int(img.shape[1]),
+                    "depth_scale": ATOM_DEPTH_SCALE, "data_file": name}
         if modality in IMAGE_MODALITIES:
             img = p["image"]
             name = f"{s}_{{key}}.png"

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import DatasetError
 from ..fileio import atomic_write_bytes
 from .check import check_dataset
-from .files import check_side_file_name, read_image, read_pcd
+from .files import check_side_file_name, depth_metres, read_image, read_pcd
 from .selection import describe_keys
 
 __all__ = ["DATASET_FILE", "DATASET_VERSION", "MAX_DEPTH", "collection_key", "dataset_folder", "dataset_file",
@@ -215,7 +215,7 @@ def load_sensor_data(folder, dataset, collection, sensor):
     ndarray, shape (H, W, 3), uint8
         For an rgb image (BGR; grey or BGRA side files are converted).
     ndarray, shape (H, W)
-        For a depth image, as stored (uint16 PNG, usually millimetres; float32 TIFF, metres).
+        For a depth image: float32 metres, NaN = no return (see :func:`files.depth_metres`).
     dict of str -> ndarray, shape (n,)
         For a point cloud (fields of the PCD side file).
     dict
@@ -255,6 +255,8 @@ def load_sensor_data(folder, dataset, collection, sensor):
         if name.lower().endswith((".png", ".jpg", ".jpeg", ".tiff", ".tif")):
             image = read_image(folder, name)
             modality = dataset.get("sensors", {}).get(sensor, {}).get("modality")
+            if modality == "depth":
+                return depth_metres(image, entry, (dataset.get("_metadata") or {}).get("generator"))
             return _bgr(image) if modality == "rgb" else image
     except DatasetError as exc:
         raise DatasetError(f"{where}: {exc}") from None

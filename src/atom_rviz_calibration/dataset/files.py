@@ -12,7 +12,8 @@ import numpy as np
 from ..errors import DatasetError
 from ..fileio import atomic_write_bytes
 
-__all__ = ["write_image", "read_image", "write_pcd", "read_pcd", "check_side_file_name"]
+__all__ = ["write_image", "read_image", "write_pcd", "read_pcd", "check_side_file_name", "depth_png", "depth_metres",
+           "ATOM_DEPTH_SCALE"]
 
 _PCD_TYPES = {("F", 4): "f4", ("F", 8): "f8", ("U", 1): "u1", ("U", 2): "u2", ("U", 4): "u4",
               ("U", 8): "u8", ("I", 1): "i1", ("I", 2): "i2", ("I", 4): "i4", ("I", 8): "i8"}
@@ -63,6 +64,47 @@ def write_image(folder, filename, image):
     if not ok:  # pragma: no cover - imencode fails only on unsupported layouts, checked above
         raise DatasetError(f"OpenCV could not encode '{filename}' as PNG")
     return atomic_write_bytes(os.path.join(folder, filename), buf.tobytes())
+
+
+#: Depth side files are written as ATOM writes them: a uint16 PNG in tenths of a millimetre
+#: (10000 per metre; 0 = no return, so at most 6.5535 m), the scale recorded in ``depth_scale``.
+ATOM_DEPTH_SCALE = 10000.0
+#: This package's depth PNGs before ``depth_scale`` was recorded held millimetres.
+OLD_DEPTH_SCALE = 1000.0
+
+
+def depth_png(image):
+    """A depth image as ATOM's side file: (H, W) uint16, tenths of a millimetre, 0 = no return.
+
+    ``image`` is uint16 millimetres (16UC1) or float metres (32FC1, NaN = no return); depths that
+    do not fit (beyond 6.5535 m) become 0, as no return.
+    """
+    img = np.asarray(image)
+    z = img.astype(np.float64) / 1000.0 if img.dtype.kind in "ui" else img.astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        out = np.round(z * ATOM_DEPTH_SCALE)
+        out[~np.isfinite(out) | (out <= 0) | (out > 65535)] = 0
+    return out.astype(np.uint16)
+
+
+def depth_metres(image, entry, generator=None):
+    """A stored depth image in metres, (H, W) float32, NaN = no return.
+
+    The scale is the entry's ``depth_scale`` (values per metre); without one, a uint16 image is
+    ATOM's tenths of a millimetre, or millimetres when this package wrote the dataset
+    (``generator``) before it recorded the scale. A float image is metres already.
+    """
+    img = np.asarray(image)
+    if img.dtype.kind == "f":
+        z = img.astype(np.float32)
+        z[~(z > 0)] = np.nan
+        return z
+    scale = entry.get("depth_scale") if isinstance(entry, dict) else None
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
+        scale = OLD_DEPTH_SCALE if generator == "atom_rviz_calibration" else ATOM_DEPTH_SCALE
+    z = img.astype(np.float32) / np.float32(scale)
+    z[img == 0] = np.nan
+    return z
 
 
 def read_image(folder, data_entry):

@@ -30,7 +30,7 @@ from ..collect.labelling import lidar2d as lab2d
 from ..collect.labelling import lidar3d as lab3d
 from ..collect.labelling import depth as labd
 from ..config import PATTERN_TYPES
-from ..dataset import collection_key, save_dataset, sensor_entry, write_image, write_pcd
+from ..dataset import ATOM_DEPTH_SCALE, collection_key, depth_png, save_dataset, sensor_entry, write_image, write_pcd
 from ..dataset.atom_keys import SCAN_INLINE, complete, joint_record, pattern_entry
 from ..fileio import atomic_write_bytes
 from . import robot
@@ -119,7 +119,8 @@ def _depth(sim, s, i, stop, labels, depth_noise, rng):
     z, on_board = sim.depth(s, stop.joints, stop.T_world_pattern, board_only=labels == "perfect")
     img = DepthRenderer.noisy_mm(z, depth_noise, rng)
     data = {"header": _header(i, robot.SENSOR_FRAMES[s][0]), "height": h, "width": w, "encoding": "16UC1",
-            "is_bigendian": 0, "step": 2 * w, "data_file": f"{s}_{collection_key(i)}.png"}
+            "is_bigendian": 0, "step": 2 * w, "depth_scale": ATOM_DEPTH_SCALE,
+            "data_file": f"{s}_{collection_key(i)}.png"}
     if labels == "detect":
         seed = sim.board_centre(s, stop.joints, stop.T_world_pattern) + rng.normal(0, 0.05, 3)
         lab = labd.label_depth(img, K, seed, sim.pattern)
@@ -242,7 +243,7 @@ def make_dataset(output, n_collections, seed=0, labels="detect", image_noise=0.5
     for per in clouds.values():
         for fields in per.values():
             if "depth" in fields:
-                write_image(output, fields["file"], fields["depth"])
+                write_image(output, fields["file"], depth_png(fields["depth"]))  # ATOM's tenths of a mm
             else:
                 write_pcd(os.path.join(output, fields.pop("file")), fields)
     paths = {"dataset": os.path.join(output, "dataset.json"), "nominal_urdf": os.path.join(output, "nominal.urdf"),
