@@ -2,7 +2,8 @@
 find_package(Qt5 REQUIRED COMPONENTS Test)
 
 # Pure logic: no master needed, a plain gtest.
-catkin_add_gtest(panel_logic_test test/panel/test_panel_logic.cpp test/panel/test_panel_logic_results.cpp)
+catkin_add_gtest(panel_logic_test test/panel/test_panel_logic.cpp test/panel/test_panel_logic_results.cpp
+  test/panel/test_panel_logic_quality.cpp)
 if(TARGET panel_logic_test)
   target_link_libraries(panel_logic_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Core)
   target_compile_definitions(panel_logic_test PRIVATE ATOM_PANEL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/panel")
@@ -14,8 +15,8 @@ catkin_add_executable_with_gtest(panel_tabs_test
   test/panel/test_panel_tabs.cpp test/panel/test_panel_configuration.cpp test/panel/test_panel_common.cpp
   test/panel/test_panel_calibration.cpp test/panel/test_panel_collect.cpp
   test/panel/test_panel_results.cpp test/panel/test_panel_config_live.cpp
-  test/panel/test_panel_session.cpp
-  test/panel/panel_fakes.h test/panel/panel_test_utils.h EXCLUDE_FROM_ALL)
+  test/panel/test_panel_session.cpp test/panel/test_panel_calib_views.cpp test/panel/test_panel_config_more.cpp
+  test/panel/panel_fakes.h test/panel/panel_test_utils.h test/panel/config_fixture.h EXCLUDE_FROM_ALL)
 if(TARGET panel_tabs_test)
   target_link_libraries(panel_tabs_test atom_rviz_calibration_panel ${catkin_LIBRARIES} Qt5::Widgets Qt5::Test Qt5::Charts)
   add_dependencies(tests panel_tabs_test)

@@ -26,6 +26,7 @@
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
 #include "atom_rviz_calibration/tabs/configuration/live_check.h"
+#include "config_fixture.h"
 #include "panel_fakes.h"
 #include "panel_test_utils.h"
 
@@ -34,34 +35,14 @@ using namespace panel_test;
 
 namespace
 {
-class LiveConfigTest : public ::testing::Test
+class LiveConfigTest : public ConfigFileTest
 {
 protected:
-  void SetUp() override
-  {
-    ASSERT_TRUE(dir_.isValid());
-    QDir().mkpath(dir_.filePath("fake_calibration/calibration"));
-    config_path_ = dir_.filePath("fake_calibration/calibration/config.yml");
-    QFile f(config_path_);
-    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
-    f.write("version: 3\n");
-  }
-  void TearDown() override { qunsetenv("FAKE_CONFIG_TOOL_OLD"); }
-  /** A tab on the fake config_tool with config_path_ loaded. */
-  void load(ConfigurationTab& tab)
-  {
-    tab.configTool()->setCommand(QString::fromStdString(g_fake_config_tool), {});
-    tab.loadPath(config_path_);
-    ASSERT_TRUE(waitFor([&]() { return !tab.configPath().isEmpty() && !tab.configTool()->busy(); }, 8000)) << statusOf(&tab);
-  }
   bool checked(ConfigurationTab& tab)
   {
     return waitFor([&]() { return !tab.liveCheck()->busy(); }, 8000);
   }
   QStringList hidden() { return QDir(QFileInfo(config_path_).absolutePath()).entryList({ ".*" }, QDir::Files | QDir::Hidden); }
-
-  QTemporaryDir dir_;
-  QString config_path_;
 };
 }  // namespace
 
@@ -149,7 +130,10 @@ TEST_F(LiveConfigTest, RestartLineThrottleUnitAndFramesFromTheLinks)
   QTest::keyClicks(world, "base_link");
   QTest::mouseClick(child<QPushButton>(&tab, "updateButton"), Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("Saved"); }, 8000)) << statusOf(&tab);
-  EXPECT_TRUE(hint->text().contains("Running nodes keep the config they started with")) << hint->text();
+  // No node runs here: each line says it reads the saved file when it starts.
+  ASSERT_TRUE(waitFor([&]() { return hint->text().count("is not running: it reads the saved file when it starts") == 2; },
+                      8000))
+      << hint->text();
 }
 
 TEST_F(LiveConfigTest, SensorsCanBeAddedAndRemoved)
@@ -176,12 +160,16 @@ TEST_F(LiveConfigTest, SensorsCanBeAddedAndRemoved)
   EXPECT_TRUE(child<QLineEdit>(&tab, "topicNameEdit")->text().isEmpty());
   QTest::keyClicks(child<QLineEdit>(&tab, "topicNameEdit"), "/left/image_raw");
   QTest::keyClicks(child<QLineEdit>(&tab, "sensorLinkEdit"), "left_optical");
-  EXPECT_TRUE(tab.pendingChanges().contains("sensors.left_camera"));
-  EXPECT_EQ(tab.pendingChanges().value("sensors.left_camera.topic_name").toString(), "/left/image_raw");
+  QTest::keyClicks(child<QLineEdit>(&tab, "sensorParentLinkEdit"), "base_link");
+  QTest::keyClicks(child<QLineEdit>(&tab, "sensorChildLinkEdit"), "left_link");
+  // A new sensor is one entry, its fields in it (config_tool save adds it whole).
+  ASSERT_TRUE(tab.pendingChanges().contains("sensors.left_camera"));
+  EXPECT_EQ(tab.pendingChanges().value("sensors.left_camera").toObject().value("topic_name").toString(), "/left/image_raw");
+  EXPECT_FALSE(tab.pendingChanges().contains("sensors.left_camera.topic_name"));
   EXPECT_EQ(tab.form()->addSensor("left_camera"), "there is a sensor 'left_camera' already");
   EXPECT_FALSE(tab.form()->addSensor("2cam").isEmpty());
 
-  // Remove lidar2d (asked first): the whole sensors mapping is sent without it.
+  // Remove lidar2d (asked first): sensors.lidar2d: null, nothing else of the other sensors.
   combo->setCurrentText("lidar2d");
   auto yes = answerNextMessageBox(QMessageBox::Yes);
   QTest::mouseClick(child<QPushButton>(&tab, "removeSensorButton"), Qt::LeftButton);
@@ -190,10 +178,13 @@ TEST_F(LiveConfigTest, SensorsCanBeAddedAndRemoved)
   QTest::mouseClick(child<QPushButton>(&tab, "updateButton"), Qt::LeftButton);
   ASSERT_TRUE(waitFor([&]() { return QFile::exists(config_path_ + ".saved.json"); }, 8000)) << statusOf(&tab);
   const QJsonObject sent = QJsonDocument::fromJson(readFile(config_path_ + ".saved.json").toUtf8()).object();
-  const QJsonObject sensors = sent.value("sensors").toObject();
-  EXPECT_EQ(sensors.keys(), (QStringList{ "hand_camera", "left_camera", "lidar3d", "world_camera" }));
-  EXPECT_EQ(sensors.value("left_camera").toObject().value("topic_name").toString(), "/left/image_raw");
-  EXPECT_EQ(sensors.value("lidar3d").toObject().value("topic_name").toString(), "/lidar3d/points");
+  EXPECT_FALSE(sent.contains("sensors")) << "the other sensors are not rewritten";
+  ASSERT_TRUE(sent.contains("sensors.lidar2d"));
+  EXPECT_TRUE(sent.value("sensors.lidar2d").isNull());
+  const QJsonObject added = sent.value("sensors.left_camera").toObject();
+  EXPECT_EQ(added.value("topic_name").toString(), "/left/image_raw");
+  EXPECT_EQ(added.value("link").toString(), "left_optical");
+  EXPECT_EQ(sent.keys(), (QStringList{ "sensors.left_camera", "sensors.lidar2d" })) << "no edit of another sensor";
 }
 
 TEST_F(LiveConfigTest, LoadFileFindsAPackageOnceThenOnlyLoads)

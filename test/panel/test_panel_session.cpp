@@ -14,7 +14,9 @@
 #include <rviz/config.h>
 
 #include "atom_rviz_calibration/calibration_panel.h"
+#include "atom_rviz_calibration/tabs/calibration/calibration_tab.h"
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 #include "panel_fakes.h"
 #include "panel_test_utils.h"
 

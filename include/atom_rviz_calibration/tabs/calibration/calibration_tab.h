@@ -23,6 +23,7 @@ namespace atom_rviz_calibration
 {
 class ArgumentTable;
 class ProgressCharts;
+class ResultsInRviz;
 class ResultsView;
 class RunControl;
 
@@ -81,6 +82,8 @@ public:
   static constexpr const char* kResultsName = "calibration_results.json";
   bool running() const;
   ProgressCharts* charts();
+  /** @brief The live view switch and the before / after view in RViz. */
+  ResultsInRviz* rviz() { return rviz_; }
 
 public Q_SLOTS:
   /** @brief Read the flags unless they were read already. */
@@ -88,6 +91,8 @@ public Q_SLOTS:
   void setConfig(const atom_rviz_calibration::ConfigSummary& summary);
   /** @brief The Collect Data tab's dataset: collection names, dataset.json path, a ground truth beside it. */
   void setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth = {});
+  /** @brief The collection selected in the Collect Data tab: the one shown before / after the next run. */
+  void setSelectedCollection(const QString& collection);
 
 Q_SIGNALS:
   void settingsChanged();
@@ -104,7 +109,8 @@ private:
   void onFlags(const FlagsReply& reply);
   void onArgumentsChanged();
   void onRunFinished(int exit_code, double seconds);
-  void keepResults(double seconds);
+  /** @brief Copy the results beside the run's dataset; false when they could not be kept. */
+  bool keepResults(double seconds);
   QString runStatusLabelText() const;
   void updateCommandLine();
   void updateButtons();
@@ -114,6 +120,7 @@ private:
   ArgumentTable* table_;
   RunControl* run_;
   ResultsView* results_;
+  ResultsInRviz* rviz_;
   QTemporaryDir temp_dir_;
   QString results_file_;
   QString last_results_;

@@ -66,6 +66,8 @@ public:
 Q_SIGNALS:
   /** @brief A progress message arrived: a one-line status for the run status line. */
   void progressStatus(const QString& text, bool error);
+  /** @brief The user asked (a link under a "did not converge" verdict) to set -mi to @p iterations. */
+  void raiseIterations(int iterations);
 
 private:
   void onProgress(const atom_rviz_calibration::OptimizationProgressConstPtr& msg);

@@ -6,6 +6,7 @@
 #include <QMap>
 #include <QMultiMap>
 #include <QObject>
+#include <QSet>
 #include <QStringList>
 #include <QVector>
 
@@ -48,12 +49,18 @@ public:
   /** @brief Offer @p links (the robot description's links) in the frame fields as they are typed. */
   void setLinks(const QStringList& links);
   /**
-   * @brief Add sensor @p name (its fields empty, for the user to fill in) as a pending change.
+   * @brief Add sensor @p name (its fields empty, for the user to fill in) as a pending change:
+   * one `sensors.<name>: {link, parent_link, …}` entry holding the fields as they are typed.
    * @return "" when added, else why not (e.g. the name is taken)
    */
   QString addSensor(const QString& name);
-  /** @brief Remove sensor @p name as a pending change (the whole `sensors` mapping is sent without it). */
+  /**
+   * @brief Remove sensor @p name as a pending change: `sensors.<name>: null` (config_tool save
+   * deletes the entry); a sensor added since the load is simply dropped.
+   */
   void removeSensor(const QString& name);
+  /** @brief Record @p value for @p key as an edit made elsewhere (the Joints & TFs sub-tab). */
+  void setChange(const QString& key, const QJsonValue& value);
   /** @brief The sensor shown in the Sensors sub-tab ("" when none). */
   QString currentSensor() const;
 
@@ -91,6 +98,8 @@ private:
   void fillEntityCombos();
   void refreshMarks();
   static void fillCombo(QComboBox* combo, const QStringList& items);
+  /** @brief A field of a sensor added since the load goes into its one entry; false for any other key. */
+  bool foldIntoAddedSensor(const QString& key, const QJsonValue& value);
   static QString fieldText(const QJsonValue& v);
 
   ConfigGeneralPage* general_;
@@ -104,6 +113,7 @@ private:
   QJsonObject changes_;               // edits since the last load
   QMultiMap<QString, QString> problems_;
   QStringList sensor_names_, pattern_names_;
+  QSet<QString> added_;  // sensors added since the load
   bool loaded_ = false;
   bool populating_ = false;
 };

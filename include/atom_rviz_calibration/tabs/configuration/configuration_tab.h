@@ -23,8 +23,11 @@ class ConfigurationTab;
 namespace atom_rviz_calibration
 {
 class ConfigForm;
+class ConfigJointsPage;
 class ConfigToolClient;
 class LiveCheck;
+class NodeReload;
+class PrintableTarget;
 
 /**
  * @brief Configuration tab: load, show, edit and save config.yml (General / Calibration Pattern /
@@ -65,6 +68,12 @@ public:
   /** @brief The live check of the edits (tests wait for it). */
   LiveCheck* liveCheck() { return live_; }
   ConfigForm* form() { return form_; }
+  /** @brief The Joints & TFs sub-tab. */
+  ConfigJointsPage* jointsPage() { return joints_page_; }
+  /** @brief The running nodes asked to reload after Update File (tests wait for it). */
+  NodeReload* nodeReload() { return reload_; }
+  /** @brief The Printable target button's runner. */
+  PrintableTarget* printableTarget() { return target_; }
 
 Q_SIGNALS:
   /** @brief A config.yml was loaded: sensors (names, modality, frames), patterns and path. */
@@ -103,8 +112,11 @@ private:
   ConfigToolClient* live_tool_;
   ConfigToolClient* links_tool_;
   LiveCheck* live_;
+  NodeReload* reload_;
+  PrintableTarget* target_;
   QElapsedTimer load_clock_;
   ConfigForm* form_;
+  ConfigJointsPage* joints_page_;
   QString path_;
   QString package_;
   QString after_load_note_;  // e.g. "Saved …" shown when the reload after a save finishes

@@ -12,6 +12,7 @@
 
 #include "atom_rviz_calibration/common/command_line.h"
 #include "atom_rviz_calibration/tabs/calibration/argument_table.h"
+#include "atom_rviz_calibration/tabs/calibration/results_rviz.h"
 #include "atom_rviz_calibration/tabs/calibration/results_view.h"
 #include "atom_rviz_calibration/tabs/calibration/run_control.h"
 #include "ui_calibration_tab.h"
@@ -27,6 +28,8 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   results_ = new ResultsView({ ui_->resultTabs, ui_->chartsHost, ui_->resultsVerdictLabel, ui_->resultsSummaryLabel,
                                ui_->resultsTable, ui_->resultsIssuesList },
                              this);
+  rviz_ = new ResultsInRviz({ ui_->liveViewCheck, ui_->resultsCollectionCombo, ui_->showCollectionButton, ui_->resultsRvizNote },
+                            table_, this);
   results_file_ = temp_dir_.isValid() ? temp_dir_.filePath("results.json") : QString();
 
   QFont mono = ui_->outputEdit->font();
@@ -46,6 +49,11 @@ CalibrationTab::CalibrationTab(QWidget* parent)
   connect(run_, &RunControl::runningChanged, this, &CalibrationTab::updateButtons);
   connect(run_, &RunControl::startFailed, this, [this]() { results_->showNoResults("calibrate did not start."); });
   connect(run_, &RunControl::finished, this, &CalibrationTab::onRunFinished);
+  connect(results_, &ResultsView::raiseIterations, this, [this](int iterations) {
+    table_->setState("max_iterations", true, { QString::number(iterations) });
+    run_->setStatus(QStringLiteral("-mi %1 set (Arguments → Solver): Calibrate runs with it.").arg(iterations));
+    Q_EMIT settingsChanged();
+  });
   connect(results_, &ResultsView::progressStatus, this, [this](const QString& text, bool error) {
     if (run_->running() || !run_->stopRequested())
       run_->setStatus(text, error);
@@ -119,6 +127,7 @@ void CalibrationTab::onFlags(const FlagsReply& reply)
   }
   flags_error_.clear();
   table_->setFlags(reply.flags);
+  rviz_->syncLiveView();
   if (reply.warnings.isEmpty())
     run_->setStatus("Idle.");
   else
@@ -138,6 +147,7 @@ QString CalibrationTab::commandLine() const
 
 void CalibrationTab::onArgumentsChanged()
 {
+  rviz_->syncLiveView();
   updateCommandLine();
 }
 
@@ -222,7 +232,9 @@ void CalibrationTab::onRunFinished(int exit_code, double seconds)
                     verdict == Verdict::ConvergedWithOutliers);
   }
   if (r.ok)
-    keepResults(seconds);
+  {
+    rviz_->afterRun(keepResults(seconds) ? last_results_ : results_file_, r);
+  }
 }
 
 QString CalibrationTab::runStatusLabelText() const
@@ -230,19 +242,21 @@ QString CalibrationTab::runStatusLabelText() const
   return ui_->runStatusLabel->text();
 }
 
-void CalibrationTab::keepResults(double)
+bool CalibrationTab::keepResults(double)
 {
   // The results outlive RViz next to the dataset (the tab's own -rf file is temporary).
   QFile in(results_file_);
   if (run_dataset_.isEmpty() || !in.open(QIODevice::ReadOnly))
-    return;
+    return false;
   const QString kept = QFileInfo(run_dataset_).absoluteDir().filePath(kResultsName);
   QSaveFile out(kept);
   if (out.open(QIODevice::WriteOnly) && out.write(in.readAll()) >= 0 && out.commit())
   {
     last_results_ = kept;
     Q_EMIT settingsChanged();
+    return true;
   }
+  return false;
 }
 
 bool CalibrationTab::running() const
@@ -270,7 +284,13 @@ void CalibrationTab::setConfig(const ConfigSummary& summary)
 void CalibrationTab::setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth)
 {
   table_->setDataset(collections, dataset_path, ground_truth);
+  rviz_->setCollections(collections);
   updateCommandLine();
+}
+
+void CalibrationTab::setSelectedCollection(const QString& collection)
+{
+  rviz_->setSelectedCollection(collection);
 }
 
 // ---------------------------------------------------------------- .rviz settings
@@ -292,6 +312,7 @@ void CalibrationTab::load(const rviz::Config& config)
   if (config.mapGetString("Results File", &results) && !results.isEmpty() && QFileInfo(results).isFile())
   {
     last_results_ = results;
+    rviz_->setResultsFile(results);
     results_->loadResults(results);  // the last run's verdict and table, as they were
     results_->showOutputNote(QStringLiteral("Results of the last run, read from %1.").arg(results), false);
   }

@@ -4,14 +4,17 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QListWidget>
+#include <QRegularExpression>
 #include <QTableWidget>
 #include <QTabWidget>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cmath>
 
 #include "atom_rviz_calibration/common/backend_link.h"
 #include "atom_rviz_calibration/tabs/calibration/progress_charts.h"
+#include "atom_rviz_calibration/tabs/calibration/sensor_quality.h"
 
 namespace atom_rviz_calibration
 {
@@ -94,8 +97,24 @@ ResultsView::ResultsView(const ResultsWidgets& widgets, QObject* parent)
   w_.table->horizontalHeaderItem(3)->setToolTip("1-σ uncertainty of the calibrated pose: translation (mm) / rotation (°)");
   w_.table->horizontalHeaderItem(4)->setToolTip(
       "Error against the ground truth (-gt): translation (mm) / rotation (°); – without -gt");
+  w_.table->horizontalHeaderItem(5)->setToolTip(
+      QStringLiteral("Quality of each sensor's result: the normalised residual (RMS per coordinate / configured noise σ; "
+                     "green ≤ %1, amber ≤ %2) and the pose σ (green ≤ %3 mm and ≤ %4°, amber ≤ %5 mm and ≤ %6°); the "
+                     "worse decides. Hover a cell for its numbers.")
+          .arg(QualityThresholds::kResidualGood)
+          .arg(QualityThresholds::kResidualFair)
+          .arg(QualityThresholds::kSigmaTGoodMm)
+          .arg(QualityThresholds::kSigmaRGoodDeg)
+          .arg(QualityThresholds::kSigmaTFairMm)
+          .arg(QualityThresholds::kSigmaRFairDeg));
   w_.verdict->setTextFormat(Qt::RichText);
   w_.summary->setTextFormat(Qt::RichText);
+  w_.summary->setTextInteractionFlags(Qt::TextSelectableByMouse | Qt::LinksAccessibleByMouse);
+  w_.summary->setOpenExternalLinks(false);
+  connect(w_.summary, &QLabel::linkActivated, this, [this](const QString& link) {
+    if (link.startsWith(QLatin1String("max-iterations:")))
+      Q_EMIT raiseIterations(link.section(QLatin1Char(':'), 1).toInt());
+  });
 }
 
 void ResultsView::initializeRos()
@@ -176,6 +195,16 @@ void ResultsView::showResults(const CalibrationResults& r)
                       .arg(r.iterations)
                       .arg(r.elapsed, 0, 'f', 1)
                       .arg(r.message.toHtmlEscaped());
+  static const QRegularExpression not_converged(QStringLiteral("did not converge in (\\d+) iterations"));
+  const QRegularExpressionMatch m = not_converged.match(r.message);
+  if (m.hasMatch())
+  {
+    const int more = std::max(2 * m.captured(1).toInt(), 10);
+    summary_html_ += QStringLiteral("<br><span style=\"color:#e68a00\">The solver stopped at its iteration limit (-mi). "
+                                    "Raise -mi (Solver → Max iterations) and run again: </span>"
+                                    "<a href=\"max-iterations:%1\">set -mi to %1</a>.")
+                         .arg(more);
+  }
   if (r.noise_estimation == "estimated")
     summary_html_ += " Noise estimated per sensor from its residuals.";
   for (auto it = r.output_errors.begin(); it != r.output_errors.end(); ++it)
@@ -244,6 +273,12 @@ void ResultsView::fillTable(const CalibrationResults& r)
     if (!errors)
       error->setToolTip("No ground truth: pass -gt (a true URDF or ground_truth.json) to see the error");
     t->setItem(row, 4, error);
+    const SensorQuality q = sensorQuality(s);
+    auto* quality = new QTableWidgetItem(q.text);
+    quality->setForeground(QColor(qualityColour(q.level)));
+    quality->setToolTip(q.reason);
+    quality->setData(Qt::UserRole, static_cast<int>(q.level));
+    t->setItem(row, 5, quality);
     for (int c = 1; c < t->columnCount(); ++c)
       t->item(row, c)->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
   }

@@ -129,6 +129,7 @@ void ConfigForm::setConfig(const QJsonObject& config, const QJsonValue& version)
   if (!version.isUndefined() && !values_.contains("version"))
     values_.insert("version", version);
   changes_ = QJsonObject();
+  added_.clear();
   sensor_names_ = config.value("sensors").toObject().keys();
   pattern_names_ = config.value("calibration_patterns").toObject().keys();
 
@@ -250,7 +251,8 @@ void ConfigForm::recordEdit(const Field& f, const QString& text)
   }
   const QString key = fieldKey(f);
   values_.insert(key, value);
-  changes_.insert(key, value);
+  if (!foldIntoAddedSensor(key, value))  // a new sensor is sent as one entry
+    changes_.insert(key, value);
   // The field's old problem no longer holds for the new value: unmark it now (the check that
   // follows marks it again if the core still finds it wrong).
   if (problems_.remove(key) > 0)

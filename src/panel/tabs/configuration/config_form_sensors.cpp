@@ -48,6 +48,14 @@ void ConfigForm::setLinks(const QStringList& links)
   refreshMarks();  // shows the new tooltips
 }
 
+void ConfigForm::setChange(const QString& key, const QJsonValue& value)
+{
+  if (!loaded_)
+    return;
+  changes_.insert(key, value);
+  Q_EMIT edited(changes_.size());
+}
+
 QString ConfigForm::currentSensor() const
 {
   return sensor_combo_->currentText();
@@ -66,7 +74,8 @@ QString ConfigForm::addSensor(const QString& raw_name)
   sensor_names_ << name;
   for (const QString& k : kSensorKeys)
     values_.insert(QStringLiteral("sensors.%1.%2").arg(name, k), QJsonValue(QJsonValue::Null));
-  changes_.insert(QStringLiteral("sensors.%1").arg(name), QJsonObject());  // its fields follow as edits
+  added_.insert(name);
+  changes_.insert(QStringLiteral("sensors.%1").arg(name), QJsonObject());  // its fields are folded in as typed
   fillEntityCombos();
   sensor_combo_->setEnabled(true);
   sensor_combo_->setCurrentText(name);
@@ -85,22 +94,15 @@ void ConfigForm::removeSensor(const QString& name)
   for (const QString& key : values_.keys())
     if (key.startsWith(prefix))
       values_.remove(key);
-  // The whole sensors mapping, without it: config_tool writes a mapping as given (the others keep
-  // their comments), and every pending sensor edit is in it.
-  QJsonObject sensors;
-  for (const QString& s : sensor_names_)
-  {
-    QJsonObject entry;
-    const QString p = QStringLiteral("sensors.%1.").arg(s);
-    for (auto it = values_.constBegin(); it != values_.constEnd(); ++it)
-      if (it.key().startsWith(p))
-        entry.insert(it.key().mid(p.size()), it.value());
-    sensors.insert(s, entry);
-  }
   for (const QString& key : changes_.keys())
-    if (key.startsWith("sensors."))
+    if (key.startsWith(prefix))
       changes_.remove(key);
-  changes_.insert("sensors", sensors);
+  // One change removes it (config_tool save deletes the entry, the rest of the file as it was);
+  // a sensor added since the load just goes.
+  if (added_.remove(name))
+    changes_.remove("sensors." + name);
+  else
+    changes_.insert("sensors." + name, QJsonValue(QJsonValue::Null));
   for (const QString& key : problems_.keys())
     if (key.startsWith(prefix) || key == "sensors." + name)
       problems_.remove(key);
@@ -109,6 +111,21 @@ void ConfigForm::removeSensor(const QString& name)
   populateFields();
   refreshMarks();
   Q_EMIT edited(changes_.size());
+}
+
+bool ConfigForm::foldIntoAddedSensor(const QString& key, const QJsonValue& value)
+{
+  const QStringList parts = key.split(QLatin1Char('.'));
+  if (parts.size() != 3 || parts[0] != "sensors" || !added_.contains(parts[1]))
+    return false;
+  const QString entry = "sensors." + parts[1];
+  QJsonObject sensor = changes_.value(entry).toObject();
+  if (value.isNull())
+    sensor.remove(parts[2]);
+  else
+    sensor.insert(parts[2], value);
+  changes_.insert(entry, sensor);
+  return true;
 }
 
 }  // namespace atom_rviz_calibration

@@ -7,14 +7,19 @@
 #include <QJsonDocument>
 #include <QLineEdit>
 #include <QMessageBox>
+#include <QTabBar>
 #include <QTimer>
 
 #include <ros/console.h>
 
 #include "atom_rviz_calibration/common/tool_client.h"
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
+#include "atom_rviz_calibration/tabs/configuration/config_joints.h"
 #include "atom_rviz_calibration/tabs/configuration/config_pages.h"
 #include "atom_rviz_calibration/tabs/configuration/live_check.h"
+#include "atom_rviz_calibration/tabs/configuration/node_reload.h"
+#include "atom_rviz_calibration/tabs/configuration/printable_target.h"
+#include "ui_config_pattern_page.h"
 #include "ui_config_sensors_page.h"
 #include "ui_configuration_tab.h"
 
@@ -43,12 +48,18 @@ ConfigurationTab::ConfigurationTab(QWidget* parent)
   , live_(new LiveCheck(live_tool_, this))
 {
   ui_->setupUi(this);
+  reload_ = new NodeReload(ui_->restartHintLabel, this);
+  target_ = new PrintableTarget(ui_->patternPage->ui()->printTargetButton, ui_->patternPage->ui()->targetLabel, tool_, this);
   form_ = new ConfigForm(ui_->generalPage, ui_->patternPage, ui_->sensorsPage, ui_->subTabs, this);
+  joints_page_ = new ConfigJointsPage;
+  ui_->subTabs->addTab(joints_page_, "Joints && TFs");
+  connect(joints_page_, &ConfigJointsPage::edited, form_, &ConfigForm::setChange);
   ui_->problemsList->hide();
   ui_->updateButton->setEnabled(false);
   setSensorButtonsEnabled(false);
 
   connect(form_, &ConfigForm::edited, this, [this](int pending) {
+    target_->setConfig(path_, pending);
     setStatus(QStringLiteral("%1 unsaved change(s) — checking…").arg(pending));
     live_->schedule(form_->changes());
   });
@@ -245,6 +256,8 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
     ROS_INFO("ATOM Calibration panel: loaded %s in %.2f s", path_.toStdString().c_str(), load_clock_.elapsed() / 1000.0);
   load_clock_.invalidate();
   form_->setConfig(reply.value("config").toObject(), reply.value("version"));
+  joints_page_->setConfig(reply.value("config").toObject().value("joints").toObject(),
+                          reply.value("config").toObject().value("additional_tfs").toObject());
   live_tool_->copyCommandFrom(*tool_);
   live_->setPath(path_);
   if (schema_done_)
@@ -252,6 +265,7 @@ void ConfigurationTab::onLoadDone(const QJsonObject& reply)
   else
     links_wanted_ = true;  // after the schema
   setSensorButtonsEnabled(true);
+  target_->setConfig(path_, 0);
   ui_->updateButton->setEnabled(true);
   ui_->fileLabel->setText(QStringLiteral("File: %1").arg(path_));
   setProblems(reply.value("problems").toArray());
@@ -315,11 +329,8 @@ void ConfigurationTab::onSaveDone(const QJsonObject& reply)
     const QString path = path_;
     setProblems({});
     after_load_note_ = QStringLiteral("Saved %1. ").arg(path);
-    // The nodes read config.yml when they start: say so where it is seen, once it matters.
-    ui_->restartHintLabel->setText(
-        "Running nodes keep the config they started with: restart set_initial_estimate and collect_data "
-        "(their launch files) to use the saved file.");
-    ui_->restartHintLabel->setStyleSheet("color: #e68a00;");
+    // The running nodes read the saved file again (or the line says which must be restarted).
+    reload_->reloadAll();
     if (reply.contains("config"))
       onLoadDone(reply);  // the core answers with the file as it now is
     else
@@ -343,6 +354,9 @@ void ConfigurationTab::onSaveDone(const QJsonObject& reply)
 void ConfigurationTab::setProblems(const QJsonArray& problems)
 {
   form_->setProblems(problems);
+  joints_page_->setProblems(problems);
+  ui_->subTabs->tabBar()->setTabTextColor(ui_->subTabs->indexOf(joints_page_),
+                                          joints_page_->markedRows() > 0 ? kProblemColour : QColor());
   ui_->problemsList->clear();
   for (const QJsonValue& p : problems)
   {

@@ -8,6 +8,7 @@
 
 #include "atom_rviz_calibration/common/tool_client.h"
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
+#include "atom_rviz_calibration/tabs/configuration/config_joints.h"
 #include "atom_rviz_calibration/tabs/configuration/config_pages.h"
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 #include "ui_config_sensors_page.h"
@@ -54,7 +55,10 @@ void ConfigurationTab::fetchLinks()
     for (const QJsonValue& l : r.value("links").toArray())
       links << l.toString();
     if (r.value("ok").toBool() && !links.isEmpty())
+    {
       form_->setLinks(links);
+      joints_page_->setDescription(links, r.value("joints").toArray());
+    }
   });
 }
 
