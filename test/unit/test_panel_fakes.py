@@ -144,3 +144,50 @@ def test_fake_calibrate_results_have_the_keys_and_types_of_the_real_ones(tmp_pat
                                                 FAKE_CALIBRATE_VERDICT="failed")
     assert real_failed["verdict"] == fake_failed["verdict"] == "failed" and code_fake == 1
     _same_types(fake_failed, real_failed, "failed")
+
+
+def test_fake_not_converged_words_it_as_calibrate_does(tmp_path):
+    """The Calibration tab offers to raise -mi when the message says "did not converge in N iterations"."""
+    data = tmp_path / "dataset"
+    made = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_demo_dataset"), "-n", "8",
+                           "--labels", "perfect", "--no-side-files", "-o", str(data)],
+                          capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p)))
+    assert made.returncode == 0, made.stderr
+    code, real = _calibrate_results(tmp_path, REAL["calibrate"], "-json", str(data / "dataset.json"), "-uic",
+                                    "-mi", "1", "-nig", "0.1", "0.1")
+    code_fake, fake = _calibrate_results(tmp_path, FAKE["calibrate"], "-json", "x.json", "-mi", "1",
+                                         FAKE_CALIBRATE_VERDICT="not_converged")
+    assert code == code_fake == 1 and real["verdict"] == fake["verdict"] == "failed"
+    assert real["message"] == fake["message"] == "did not converge in 1 iterations"
+    _same_types(fake, real, "not converged")
+
+
+def test_fake_live_view_flag_has_the_shape_of_a_real_on_off_flag():
+    fake = json.loads(run(FAKE["calibrate"], "--describe-flags", FAKE_CALIBRATE_FLAGS="with-rv").stdout)
+    real = answer(REAL["calibrate"], "--describe-flags")
+    rv = [f for f in fake["flags"] if f["dest"] == "ros_visualization"]
+    assert len(rv) == 1 and rv[0]["name"] == "-rv" and rv[0]["group"] in {g["id"] for g in real["groups"]}
+    real_bool = next(f for f in real["flags"] if f["type"] == "bool")
+    assert set(rv[0]) == set(real_bool) and rv[0]["values"] == [] and rv[0]["default"] is False
+    real_rv = [f for f in real["flags"] if f["dest"] == "ros_visualization"]
+    if real_rv:  # once calibrate has it, the fake must describe it the same way
+        assert {k: v for k, v in rv[0].items() if k != "help"} == {k: v for k, v in real_rv[0].items() if k != "help"}
+
+
+def test_fake_links_and_target_answer_like_the_real_ones_once_it_has_them(tmp_path):
+    demo = os.path.join(ROOT, "demo", "calibration", "config.yml")
+    fake_links = answer(FAKE["config_tool"], "links", "/tmp/fake_calibration/calibration/config.yml")
+    assert fake_links["links"] and {"name", "parent", "child", "type"} == set(fake_links["joints"][0])
+    fake_target = answer(FAKE["config_tool"], "target", str(tmp_path / "c.yml"), "--out", str(tmp_path / "t"))
+    t = fake_target["targets"][0]
+    assert os.path.isfile(t["pdf"]) and os.path.isfile(t["png"])
+    real = run(REAL["config_tool"], "links", demo)
+    if real.returncode == 0:
+        real_links = json.loads(real.stdout)
+        assert set(fake_links) <= set(real_links) and set(fake_links["joints"][0]) <= set(real_links["joints"][0])
+    real = run(REAL["config_tool"], "target", demo, "--out", str(tmp_path / "real"))
+    if real.returncode == 0:
+        real_target = json.loads(real.stdout)
+        assert set(fake_target) <= set(real_target)
+        assert set(t) - {"name"} <= set(real_target["targets"][0]), "the fake's target keys are not the real ones"
