@@ -231,10 +231,8 @@ void CalibrationTab::onRunFinished(int exit_code, double seconds)
     run_->setStatus(runStatusLabelText() + QStringLiteral(" ") + note.text, verdict != Verdict::Converged,
                     verdict == Verdict::ConvergedWithOutliers);
   }
-  if (r.ok)
-  {
-    rviz_->afterRun(keepResults(seconds) ? last_results_ : results_file_, r);
-  }
+  const bool kept = r.ok && keepResults(seconds);
+  rviz_->afterRun(kept ? last_results_ : results_file_, r);
 }
 
 QString CalibrationTab::runStatusLabelText() const

@@ -90,9 +90,14 @@ void ResultsInRviz::setSelectedCollection(const QString& collection)
 
 void ResultsInRviz::afterRun(const QString& results_file, const CalibrationResults& results)
 {
-  results_file_ = results_file;
   if (!results.ok || results.sensors.isEmpty())
-    return;  // nothing calibrated to compare
+  {
+    // Nothing calibrated to compare; what RViz shows (if anything) is an earlier view.
+    if (!w_.note->text().isEmpty())
+      setNote("This run has no result to show in RViz: the view there (if any) is from before it.", "#757575");
+    return;
+  }
+  results_file_ = results_file;
   QStringList used;
   for (const QString& c : collections_)
     if (!results.dropped.contains(c))

@@ -85,9 +85,22 @@ ResultsView::ResultsView(const ResultsWidgets& widgets, QObject* parent)
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(charts_);
   auto* header = w_.table->horizontalHeader();
-  header->setSectionResizeMode(0, QHeaderView::Stretch);
-  for (int c = 1; c < w_.table->columnCount(); ++c)
+  for (int c = 0; c < w_.table->columnCount(); ++c)
     header->setSectionResizeMode(c, QHeaderView::ResizeToContents);
+  header->setStretchLastSection(true);
+  // The name wraps (name, modality, rejections) so that every number fits the docked panel.
+  header->setSectionResizeMode(0, QHeaderView::Interactive);
+  header->resizeSection(0, 118);
+  w_.table->setWordWrap(true);
+  w_.table->setTextElideMode(Qt::ElideNone);
+  header->moveSection(5, 1);  // the verdict right after the sensor's name, where it is seen first
+  QFont compact = w_.table->font();
+  if (compact.pointSizeF() > 0)
+    compact.setPointSizeF(std::max(7.0, compact.pointSizeF() - 1.5));
+  else
+    compact.setPixelSize(std::max(9, compact.pixelSize() - 2));
+  w_.table->setFont(compact);
+  header->setFont(compact);
   w_.table->horizontalHeaderItem(1)->setToolTip(
       "Residual RMS. Cameras: per point (OpenCV's reprojection error, sqrt(mean(dx² + dy²))) / per coordinate "
       "(per point / √2). LiDAR: per point, along the beam (both the same).");
@@ -282,6 +295,7 @@ void ResultsView::fillTable(const CalibrationResults& r)
     for (int c = 1; c < t->columnCount(); ++c)
       t->item(row, c)->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
   }
+  t->resizeRowsToContents();
 }
 
 void ResultsView::fillIssues(const CalibrationResults& r)
