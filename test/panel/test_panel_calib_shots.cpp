@@ -4,6 +4,7 @@
 // captured with ImageMagick's import). Each shot is checked to exist and not be blank.
 #include <gtest/gtest.h>
 
+#include <QAction>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
@@ -16,6 +17,8 @@
 #include <QTabWidget>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <functional>
 
 #include <std_srvs/Trigger.h>
 
@@ -50,14 +53,18 @@ protected:
     ConfigFileTest::SetUp();
     QDir().mkpath(out_);
   }
-  void shoot(QWidget* w, const QString& name)
+  /** Show @p w, run @p then (e.g. open a pop-up), capture the screen's top left as @p name.png. */
+  void shoot(QWidget* w, const QString& name, const std::function<void()>& then = {})
   {
     w->setWindowFlags(Qt::FramelessWindowHint);
     w->resize(kWidth, kHeight);
     w->move(0, 0);
     w->show();
     w->raise();
-    pump(700);
+    pump(500);
+    if (then)
+      then();
+    pump(500);
     const QString file = QDir(out_).filePath(name + ".png");
     QFile::remove(file);
     const int rc = QProcess::execute("import", { "-window", "root", "-crop",
@@ -141,6 +148,11 @@ TEST_F(Shots, ConfigurationViews)
   tab.jointsPage()->addTransform("board_mount", "ee_link", "");
   ASSERT_TRUE(waitFor([&]() { return tab.jointsPage()->markedRows() == 1; }, 8000));
   shoot(&tab, "configuration_joints_transforms");
+
+  // Frames from the description's links: the sensor's parent link with its list open.
+  tabs->setCurrentIndex(2);
+  shoot(&tab, "configuration_frames_from_links",
+        [&]() { tab.findChild<QAction*>("sensorParentLinkEdit_links")->trigger(); });
 
   tabs->setCurrentIndex(1);
   QTest::mouseClick(child<QPushButton>(&tab, "printTargetButton"), Qt::LeftButton);

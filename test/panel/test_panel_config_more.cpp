@@ -6,6 +6,7 @@
 
 #include <QAction>
 #include <QComboBox>
+#include <QCompleter>
 #include <QDir>
 #include <QFile>
 #include <QInputDialog>
@@ -15,6 +16,8 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
+#include <QAbstractItemView>
+#include <QTabWidget>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
@@ -210,4 +213,26 @@ TEST_F(ConfigMoreTest, JointsAndAdditionalTransformsAreEditedAndSentAsTheirMappi
   const QJsonObject t = sent.value("additional_tfs").toObject();
   EXPECT_EQ(t.keys(), (QStringList{ "board_mount", "pattern_mount" }));
   EXPECT_EQ(t.value("board_mount").toObject().value("child_link").toString(), "pattern_link");
+}
+
+TEST_F(ConfigMoreTest, EveryLinkCanBeListedFromAFrameField)
+{
+  ConfigurationTab tab;
+  tab.show();
+  load(tab);
+  auto* parent = child<QLineEdit>(&tab, "sensorParentLinkEdit");
+  ASSERT_TRUE(waitFor([&]() { return parent->completer() != nullptr; }, 8000));
+  auto* list = tab.findChild<QAction*>("sensorParentLinkEdit_links");
+  ASSERT_NE(list, nullptr) << "no drop-down in the frame field";
+  child<QTabWidget>(&tab, "subTabs")->setCurrentIndex(2);
+  list->trigger();
+  ASSERT_TRUE(waitFor([&]() { return parent->completer()->popup()->isVisible(); }, 2000));
+  EXPECT_EQ(parent->completer()->completionCount(), 14) << "every link, not only those matching the text";
+  // Choosing one is an edit (checked and sent like typing).
+  const QModelIndex ee = parent->completer()->completionModel()->index(2, 0);
+  EXPECT_EQ(ee.data().toString(), "ee_link");
+  parent->completer()->popup()->setCurrentIndex(ee);
+  QTest::keyClick(parent->completer()->popup(), Qt::Key_Return);
+  EXPECT_EQ(parent->text(), "ee_link");
+  EXPECT_EQ(tab.pendingChanges().value("sensors.hand_camera.parent_link").toString(), "ee_link");
 }

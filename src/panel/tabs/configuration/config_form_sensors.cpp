@@ -1,9 +1,11 @@
 // ConfigForm: frames offered from the description's links, sensors added and removed.
+#include <QAction>
 #include <QComboBox>
 #include <QCompleter>
 #include <QLineEdit>
 #include <QRegularExpression>
 #include <QStringListModel>
+#include <QStyle>
 
 #include "atom_rviz_calibration/tabs/configuration/config_form.h"
 #include "atom_rviz_calibration/tabs/configuration/config_pages.h"
@@ -41,6 +43,15 @@ void ConfigForm::setLinks(const QStringList& links)
     // A chosen link is an edit like any other.
     connect(completer, QOverload<const QString&>::of(&QCompleter::activated), edit,
             [edit](const QString& text) { Q_EMIT edit->textEdited(text); });
+    // A drop-down arrow in the field lists every link (typing filters them; any text is still allowed).
+    QAction* list = edit->addAction(edit->style()->standardIcon(QStyle::SP_ArrowDown), QLineEdit::TrailingPosition);
+    list->setObjectName(edit->objectName() + "_links");
+    list->setToolTip("Choose one of the description's links");
+    connect(list, &QAction::triggered, edit, [edit, completer]() {
+      edit->setFocus();
+      completer->setCompletionPrefix(QString());
+      completer->complete();
+    });
     const QString base = edit->property("baseToolTip").toString();
     edit->setProperty("baseToolTip", (base.isEmpty() ? QString() : base + "\n") +
                                          QStringLiteral("Type to choose one of the description's links"));
