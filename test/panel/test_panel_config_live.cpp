@@ -176,7 +176,8 @@ TEST_F(LiveConfigTest, SensorsCanBeAddedAndRemoved)
   ASSERT_TRUE(waitFor([&]() { return yes->seen && combo->findText("lidar2d") < 0; }, 3000));
   EXPECT_TRUE(yes->text.contains("lidar2d"));
   QTest::mouseClick(child<QPushButton>(&tab, "updateButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return QFile::exists(config_path_ + ".saved.json"); }, 8000)) << statusOf(&tab);
+  // The answer, not the file: the fake may still be writing it when it appears.
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("Saved"); }, 8000)) << statusOf(&tab);
   const QJsonObject sent = QJsonDocument::fromJson(readFile(config_path_ + ".saved.json").toUtf8()).object();
   EXPECT_FALSE(sent.contains("sensors")) << "the other sensors are not rewritten";
   ASSERT_TRUE(sent.contains("sensors.lidar2d"));

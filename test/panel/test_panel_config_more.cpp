@@ -204,7 +204,8 @@ TEST_F(ConfigMoreTest, JointsAndAdditionalTransformsAreEditedAndSentAsTheirMappi
   EXPECT_EQ(tab.jointsPage()->markedRows(), 0) << statusOf(&tab);
 
   QTest::mouseClick(child<QPushButton>(&tab, "updateButton"), Qt::LeftButton);
-  ASSERT_TRUE(waitFor([&]() { return QFile::exists(config_path_ + ".saved.json"); }, 8000)) << statusOf(&tab);
+  // The answer, not the file: the fake may still be writing it when it appears.
+  ASSERT_TRUE(waitFor([&]() { return statusOf(&tab).contains("Saved"); }, 8000)) << statusOf(&tab);
   const QJsonObject sent = saved();
   const QJsonObject j = sent.value("joints").toObject();
   EXPECT_EQ(j.keys(), (QStringList{ "shoulder_lift_joint", "wrist_joint" }));
