@@ -59,6 +59,7 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   connect(configuration_, &ConfigurationTab::configLoaded, calibration_, &CalibrationTab::startFlags);
   QTimer::singleShot(kFlagsAtLatestMs, calibration_, &CalibrationTab::startFlags);
   connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
+  connect(collect_data_, &CollectDataTab::selectedCollectionChanged, calibration_, &CalibrationTab::setSelectedCollection);
 
   // Start-up milestones in the log (where the time to a usable panel goes).
   auto clock = std::make_shared<QElapsedTimer>();

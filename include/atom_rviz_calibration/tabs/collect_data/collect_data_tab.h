@@ -89,6 +89,8 @@ Q_SIGNALS:
    * for calibrate's -csf (see exclusionSelection()).
    */
   void excludedCollectionsChanged(const QStringList& excluded);
+  /** @brief The user selected collection @p collection in the tree ("" : none). */
+  void selectedCollectionChanged(const QString& collection);
   /** @brief collect_data's coverage became (or stopped being) sufficient for calibration. */
   void coverageSufficient(bool sufficient);
   void settingsChanged();

@@ -302,7 +302,10 @@ void CollectDataTab::onTreeSelectionChanged()
   const QString was = selected_;
   selected_ = tree_->selected();
   showSelectedCollection();
-  if (selected_ != was && backend_->available())
+  if (selected_ == was)
+    return;
+  Q_EMIT selectedCollectionChanged(selected_);
+  if (backend_->available())
     viewer_->show(selected_);
 }
 
