@@ -17,13 +17,19 @@ pattern frame, x along ``dimension.x``. Rejection rules:
   lies inside the image (corners closer to the image border than the window are dropped: their
   refinement is clipped and biased), else ``detected: False``.
 
+Images larger than :data:`SEARCH_SIZE` pixels (e.g. 1920x1080, 3840x2160) are searched
+downscaled to it (the chessboard grid with OpenCV's fast check, ChArUco markers); every corner is
+then interpolated and refined at full resolution, so the corners are those a full-resolution
+search gives (to a few hundredths of a pixel) at a fraction of the time. Board squares must then
+span at least ~8 px of the downscaled image (24 px in a 3840x2160 one).
+
 The ArUco / ChArUco calls go through :mod:`atom_rviz_calibration.cvcompat` (every OpenCV version
 labels the same board alike). Pure Python; never imports rospy.
 """
 import cv2
 import numpy as np
 
-from ...cvcompat import aruco_dictionary, charuco_board, detect_charuco  # noqa: F401 (collect.labelling exports the first two)
+from ...cvcompat import aruco_dictionary, charuco_board, detect_charuco, detect_markers  # noqa: F401 (collect.labelling exports the first two)
 from ...errors import LabellingError
 
 MIN_CHARUCO_CORNERS = 6
@@ -32,6 +38,8 @@ ORIENTATION_AGREEMENT = 0.9
 #: Grey levels (0-255) between the mean dark and mean light inner square, at least.
 ORIENTATION_CONTRAST = 10.0
 _SUBPIX = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 0.001)
+#: Larger side (px) above which an image is searched downscaled to this size.
+SEARCH_SIZE = 1280
 
 
 def _grey(image):
@@ -71,9 +79,9 @@ def _sample(grey, pts):
     y = np.clip(pts[..., 1], 0, h - 1.001)
     x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
     fx, fy = x - x0, y - y0
-    g = grey.astype(float)
-    return ((1 - fx) * (1 - fy) * g[y0, x0] + fx * (1 - fy) * g[y0, x0 + 1]
-            + (1 - fx) * fy * g[y0 + 1, x0] + fx * fy * g[y0 + 1, x0 + 1])
+    g = lambda yy, xx: grey[yy, xx].astype(float)  # noqa: E731 (only the sampled pixels, never the whole image)
+    return ((1 - fx) * (1 - fy) * g(y0, x0) + fx * (1 - fy) * g(y0, x0 + 1)
+            + (1 - fx) * fy * g(y0 + 1, x0) + fx * fy * g(y0 + 1, x0 + 1))
 
 
 def inner_square_levels(grey, grid):
@@ -152,6 +160,51 @@ def _canonical_chessboard(grey, pts, nx, ny):
     return np.ascontiguousarray(grid).reshape(-1, 2), agreement, ""
 
 
+def _downscaled(grey):
+    """``(small, (sx, sy))``: ``grey`` area-downscaled so its larger side is :data:`SEARCH_SIZE`
+    (unchanged when already smaller), and the full / small size ratio per axis."""
+    h, w = grey.shape
+    if max(h, w) <= SEARCH_SIZE:
+        return grey, (1.0, 1.0)
+    f = SEARCH_SIZE / float(max(h, w))
+    sw, sh = max(int(round(w * f)), 1), max(int(round(h * f)), 1)
+    return cv2.resize(grey, (sw, sh), interpolation=cv2.INTER_AREA), (w / float(sw), h / float(sh))
+
+
+def _upscaled(pts, ratio):
+    """Pixel positions (..., 2) of a downscaled image in the full one (pixel centres at integers)."""
+    return (np.asarray(pts, dtype=np.float64) + 0.5) * np.asarray(ratio) - 0.5
+
+
+def _find_chessboard(grey, nx, ny):
+    """``(nx * ny, 2)`` float corners of a full chessboard grid in OpenCV's order, or None.
+
+    A large image is searched downscaled with the fast check (a frame without a board costs
+    milliseconds, where a full-resolution search of a cluttered 4K frame can take minutes)."""
+    flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+    small, ratio = _downscaled(grey)
+    if small is not grey:
+        flags |= cv2.CALIB_CB_FAST_CHECK
+    found, pts = cv2.findChessboardCorners(small, (nx, ny), flags=flags)
+    if not found or pts is None or len(pts) != nx * ny:
+        return None
+    return _upscaled(pts.reshape(-1, 2), ratio) if small is not grey else pts.reshape(-1, 2).astype(float)
+
+
+def _find_charuco(grey, pattern, K, D):
+    """ChArUco ``(ids (n,), pts (n, 2))``: markers found in the (downscaled) image, corners
+    interpolated and refined by OpenCV at full resolution."""
+    small, ratio = _downscaled(grey)
+    if small is grey:
+        return detect_charuco(grey, pattern, K, D)
+    board = charuco_board(pattern)
+    corners, ids = detect_markers(small, board.dictionary)
+    if ids is None or len(ids) == 0:
+        return np.zeros(0, dtype=int), np.zeros((0, 2), dtype=np.float32)
+    corners = [_upscaled(c, ratio).astype(np.float32) for c in corners]
+    return board.interpolate(grey, corners, ids, K, D)
+
+
 def detect_corners(image, pattern, K=None, D=None):
     """Find the pattern's corners in an image.
 
@@ -175,11 +228,10 @@ def detect_corners(image, pattern, K=None, D=None):
     none = {"detected": False, "idxs": []}
     nx, ny = pattern.nx, pattern.ny
     if pattern.type == "chessboard":
-        flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
-        found, pts = cv2.findChessboardCorners(grey, (nx, ny), flags=flags)
-        if not found or pts is None or len(pts) != nx * ny:
+        pts = _find_chessboard(grey, nx, ny)
+        if pts is None:
             return dict(none, reason=f"no full {nx}x{ny} chessboard found", orientation_agreement=0.0)
-        grid = pts.reshape(ny, nx, 2).astype(float)
+        grid = pts.reshape(ny, nx, 2)
         local = np.full((ny, nx), np.inf)
         dx = np.linalg.norm(np.diff(grid, axis=1), axis=2)  # (ny, nx - 1)
         dy = np.linalg.norm(np.diff(grid, axis=0), axis=2)  # (ny - 1, nx)
@@ -198,7 +250,7 @@ def detect_corners(image, pattern, K=None, D=None):
         return dict(_result(np.arange(nx * ny), pts), reason="", orientation_agreement=agreement)
     if pattern.type != "charuco":
         raise LabellingError(f"pattern {pattern.name}: pattern_type {pattern.type!r} is not chessboard or charuco")
-    ch_ids, ch_pts = detect_charuco(grey, pattern, K, D)
+    ch_ids, ch_pts = _find_charuco(grey, pattern, K, D)
     if len(ch_ids) < MIN_CHARUCO_CORNERS:
         return none
     keep = (ch_ids >= 0) & (ch_ids < nx * ny)
@@ -228,6 +280,28 @@ def _marker_quads(pattern, grow):
     return np.array(quads)
 
 
+def _white_level(grey, outline16):
+    """95th percentile (linear interpolation) of the grey levels inside a convex outline (m, 2)
+    given in 1/16 px, or 255 when it covers no pixel; from a histogram of its bounding box."""
+    h, w = grey.shape
+    lo = np.clip(np.floor(outline16.min(axis=0) / 16.0).astype(int) - 1, 0, [w, h])
+    hi = np.clip(np.ceil(outline16.max(axis=0) / 16.0).astype(int) + 2, 0, [w, h])
+    if np.any(hi <= lo):
+        return 255.0
+    roi = grey[lo[1]:hi[1], lo[0]:hi[0]]
+    mask = np.zeros_like(roi)
+    cv2.fillConvexPoly(mask, (outline16 - 16 * lo).astype(np.int32), 255, cv2.LINE_8, 4)
+    counts = cv2.calcHist([np.ascontiguousarray(roi)], [0], mask, [256], [0, 256]).ravel().astype(np.int64)
+    n = int(counts.sum())
+    if n == 0:
+        return 255.0
+    rank = 0.95 * (n - 1)
+    k = int(np.floor(rank))
+    cum = np.cumsum(counts)
+    a, b = float(np.searchsorted(cum, k + 1)), float(np.searchsorted(cum, min(k + 2, n)))
+    return a + (b - a) * (rank - k)
+
+
 def _refine_charuco(grey, pattern, ids, pts):
     """cornerSubPix on a copy of the image whose markers are painted white.
 
@@ -245,9 +319,7 @@ def _refine_charuco(grey, pattern, ids, pts):
     quads = _marker_quads(pattern, grow=0.25 * gap)
     img_q = cv2.perspectiveTransform(quads.reshape(-1, 1, 2), H).reshape(-1, 4, 2)
     outline = cv2.perspectiveTransform(pattern.outline[:, :2].reshape(-1, 1, 2), H).reshape(-1, 2)
-    mask = np.zeros_like(grey)
-    cv2.fillConvexPoly(mask, np.round(outline * 16).astype(np.int32), 255, cv2.LINE_8, 4)
-    white = float(np.percentile(grey[mask > 0], 95)) if np.any(mask) else 255.0
+    white = _white_level(grey, np.round(outline * 16).astype(np.int32))
     clean = grey.copy()
     cv2.fillPoly(clean, list(np.round(img_q * 16).astype(np.int32)), int(round(white)), cv2.LINE_8, 4)
     # per corner, the shortest distance to a neighbouring corner in the image (oblique views

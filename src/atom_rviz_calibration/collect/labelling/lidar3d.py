@@ -9,8 +9,6 @@ and RANSAC runs again, up to :data:`MAX_PLANES` times); per ring, the first and 
 the new seed is the board points' centroid. Pure Python; never imports rospy.
 """
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 MIN_POINTS = 10
@@ -53,6 +51,55 @@ def _ransac(pts, core, threshold, rng, iterations=150):
     return normals[best], origins[best]
 
 
+#: the 5 x 5 x 5 block of cell offsets a link can reach (a cell's side is link / sqrt(3))
+_OFFSETS = np.stack(np.meshgrid(*[np.arange(-2, 3)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+
+
+def connected_to(points, start, link):
+    """Indices (sorted) of the points joined to ``points[start]`` by chains of steps of at most
+    ``link`` m (single linkage; the same set as the connected component of the graph of all pairs
+    within ``link``).
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 3), metres, finite
+    start : int
+    link : float, metres
+
+    Notes
+    -----
+    The points are binned into cubic cells of side ``link / sqrt(3)``: the points of one cell are
+    all within ``link`` of each other, so the search grows cell by cell (breadth first). The cells
+    added last are the frontier; a cell up to two cells away joins when one of its points lies
+    within ``link`` of a frontier point. No pair list is built (a 128-ring cloud has millions of
+    pairs within a link).
+    """
+    pts = np.asarray(points, dtype=float)
+    side = link / np.sqrt(3.0) * (1.0 - 1e-9)
+    cell = np.floor((pts - pts.min(axis=0)) / side).astype(np.int64)
+    dims = cell.max(axis=0) + 5  # room for the offsets beyond either end
+    code = lambda c: ((c[..., 0] + 2) * dims[1] + (c[..., 1] + 2)) * dims[2] + (c[..., 2] + 2)  # noqa: E731
+    keys, inverse = np.unique(code(cell), return_inverse=True)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(keys) + 1))
+    members = lambda cells: np.concatenate([order[bounds[c]:bounds[c + 1]] for c in cells])  # noqa: E731
+    key_cell = cell[order[bounds[:-1]]]  # one point's cell per key
+    joined = np.zeros(len(keys), dtype=bool)
+    frontier = np.array([inverse[start]])
+    joined[frontier] = True
+    while len(frontier):
+        near = code(key_cell[frontier][:, None, :] + _OFFSETS[None]).ravel()
+        idx = np.clip(np.searchsorted(keys, near), 0, len(keys) - 1)
+        cand = np.unique(idx[(keys[idx] == near) & ~joined[idx]])
+        if not len(cand):
+            break
+        cand_pts = members(cand)
+        d, _ = cKDTree(pts[members(frontier)]).query(pts[cand_pts], distance_upper_bound=link * (1 + 1e-12))
+        frontier = np.unique(inverse[cand_pts[d <= link]])
+        joined[frontier] = True
+    return np.flatnonzero(joined[inverse])
+
+
 def _fit_plane(pts):
     c = pts.mean(axis=0)
     n = np.linalg.svd(pts - c, full_matrices=False)[2][2]
@@ -86,13 +133,10 @@ def _board_candidate(pts, dist, excluded, seed, pattern, radius, threshold, rng)
         Q = pts[inl]
         # connectivity: a link a bit longer than the gap between rings at this range
         link = float(np.clip(1.7 * np.median(np.linalg.norm(Q, axis=1)) * np.deg2rad(2.0), 0.05, 0.3))
-        pairs = cKDTree(Q).query_pairs(link, output_type="ndarray")
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(inl), len(inl)))
-        _, comp = connected_components(graph, directed=False)
         start = int(np.argmin(np.linalg.norm(Q - seed, axis=1)))
         if np.linalg.norm(Q[start] - seed) > radius:
             return None, None
-        board = inl[comp == comp[start]]
+        board = inl[connected_to(Q, start, link)]
         if len(board) < MIN_POINTS:
             return None, None
         n, a = _fit_plane(pts[board])
