@@ -1,10 +1,12 @@
 """A short stamped buffer of every sensor's messages, and the choice of one message per sensor.
 
 Every received message becomes a :class:`Frame` (its stamp and the raw message); a labelling
-worker per sensor labels the newest one (older unlabelled frames are skipped when it falls
-behind, unless a save asked for them). Each sensor keeps at most ``max_frames`` frames spanning
-at most ``max_span`` seconds of stamps. :func:`match` picks the set of frames, one per sensor,
-with the smallest stamp spread. Waits are on the wall clock. Pure Python (numpy); never imports rospy.
+worker per sensor labels the newest one, so it never falls behind: when it takes a frame at once
+(it is saturated), the older unlabelled frames it overtakes are *dropped* (left unlabelled,
+unless a save asks for them); when it first waited for its throttle they are *throttled*.
+:meth:`FrameBuffer.counts` keeps both counts. Each sensor keeps at most ``max_frames`` frames spanning at most ``max_span`` seconds of
+stamps. :func:`match` picks the set of frames, one per sensor, with the smallest stamp spread.
+Waits are on the wall clock. Pure Python (numpy); never imports rospy.
 """
 import bisect
 import collections
@@ -39,13 +41,16 @@ class Frame:
         A save waits for this frame: label it even if newer ones exist.
     seq : int
         Arrival number among its sensor's frames (set by :meth:`FrameBuffer.add`).
+    skipped : bool
+        The worker took a newer frame instead (counted as dropped or throttled).
     """
 
-    __slots__ = ("sensor", "stamp", "raw", "item", "error", "done", "wanted", "seq")
+    __slots__ = ("sensor", "stamp", "raw", "item", "error", "done", "wanted", "seq", "skipped")
 
     def __init__(self, sensor, stamp, raw=None, item=None):
         self.sensor, self.stamp, self.raw, self.item, self.error = sensor, float(stamp), raw, item, None
         self.done, self.wanted, self.seq = threading.Event(), False, 0
+        self.skipped = False
         if item is not None:
             self.done.set()
 
@@ -75,6 +80,11 @@ class FrameBuffer:
         self.cond = threading.Condition()
         self._frames = {s: collections.deque() for s in sensors}
         self._received = collections.Counter()  # frames ever added, per sensor
+        self._labelled = collections.Counter()  # frames labelled (a label or an error)
+        self._dropped = collections.Counter()   # overtaken by a frame the worker took at once
+        self._throttled = collections.Counter()  # overtaken while the worker waited for its throttle
+        self._held = set()  # sensors whose worker holds back its newest frame now (throttle)
+        self._ms = {s: collections.deque(maxlen=20) for s in sensors}  # recent labelling times, ms
 
     def add(self, frame):
         """Insert ``frame`` (in stamp order); drops what no longer fits. Returns the frame."""
@@ -91,11 +101,34 @@ class FrameBuffer:
                 q.clear()
                 q.extend(items)
             while len(q) > self.max_frames or q[-1].stamp - q[0].stamp > self.max_span:
-                q.popleft()
+                self._skip(q.popleft(), frame.sensor in self._held)  # the worker never reached it
             self._received[frame.sensor] += 1
             frame.seq = self._received[frame.sensor]
             self.cond.notify_all()
         return frame
+
+    def _skip(self, frame, throttled):
+        """Count ``frame`` as overtaken (once), if it was never labelled nor asked for by a save."""
+        if frame.skipped or frame.wanted or frame.done.is_set():
+            return
+        frame.skipped = True
+        (self._throttled if throttled else self._dropped)[frame.sensor] += 1
+
+    def finished(self, frame, seconds):
+        """``frame`` is labelled (or failed) after ``seconds`` of labelling; wakes every waiter."""
+        with self.cond:
+            self._labelled[frame.sensor] += 1
+            self._ms[frame.sensor].append(1e3 * float(seconds))
+            self.cond.notify_all()
+
+    def counts(self):
+        """``{sensor: {"received", "labelled", "dropped", "throttled": int, "label_ms": float}}``:
+        frames since the start, and the median labelling time of the last 20 frames (ms, 0 when
+        none was labelled yet)."""
+        with self.cond:
+            return {s: {"received": self._received[s], "labelled": self._labelled[s], "dropped": self._dropped[s],
+                        "throttled": self._throttled[s],
+                        "label_ms": float(np.median(self._ms[s])) if self._ms[s] else 0.0} for s in self._frames}
 
     def wait_new(self, timeout):
         """Wait until every sensor that has frames has one more, labelled: a save pressed now is
@@ -148,14 +181,22 @@ class FrameBuffer:
         """The frame ``sensor``'s worker should label next (a wanted one first, else the newest if
         unlabelled), waiting up to ``timeout`` s (wall clock); None when there is none.
 
-        ``ready(frame) -> bool`` can hold back a frame that is not wanted (throttling).
+        ``ready(frame) -> bool`` can hold back a frame that is not wanted (throttling). The older
+        unlabelled frames the returned one overtakes count as throttled when the worker was held
+        back since its last frame, else as dropped (see :meth:`counts`).
         """
         deadline = time.monotonic() + timeout
         with self.cond:
             while True:
                 f = self._next(sensor)
                 if f is not None and (f.wanted or ready is None or ready(f)):
+                    for g in self._frames[sensor]:
+                        if g.seq < f.seq:
+                            self._skip(g, sensor in self._held)
+                    self._held.discard(sensor)
                     return f
+                if f is not None:
+                    self._held.add(sensor)
                 left = deadline - time.monotonic()
                 if left <= 0:
                     return None
@@ -171,6 +212,50 @@ class FrameBuffer:
     def notify(self):
         with self.cond:
             self.cond.notify_all()
+
+
+class DropReport:
+    """Lines saying that a sensor's labelling is slower than its messages, at most one per sensor
+    every ``period`` s (wall clock; ``clock`` is injectable for tests): the first when it starts
+    dropping, then one per period while it goes on.
+
+    Parameters
+    ----------
+    period : float
+        Seconds between two lines of one sensor.
+    clock : callable
+        ``() -> seconds`` (default :func:`time.monotonic`).
+    """
+
+    def __init__(self, period=30.0, clock=time.monotonic):
+        self.period, self.clock = float(period), clock
+        self._last = {}  # sensor: (time of the last line or of the first look, dropped then, a line was said)
+
+    def line(self, sensor, counts, hz=None):
+        """The line to log now for ``sensor``, or None (nothing newly dropped, or too soon).
+
+        Parameters
+        ----------
+        counts : dict
+            The sensor's :meth:`FrameBuffer.counts` entry.
+        hz : float, optional
+            Its message rate, Hz.
+        """
+        now, dropped = self.clock(), int(counts["dropped"])
+        since, before, said = self._last.setdefault(sensor, (now, 0, False))
+        if dropped <= before or (said and now - since < self.period):
+            return None
+        self._last[sensor] = (now, dropped, True)
+        rate = f", its messages come at {hz:.1f} Hz" if hz else ""
+        return (f"{sensor}: labelling takes {counts['label_ms']:.0f} ms a message{rate}: it labels the newest and "
+                f"dropped {dropped - before} older in the last {max(now - since, 0.0):.0f} s ({dropped} since the start)")
+
+
+def message_rate(frames):
+    """Message rate (Hz) of a sensor from its buffered frames' stamps (median step), or None."""
+    steps = np.diff([f.stamp for f in frames])
+    steps = steps[steps > 0]
+    return float(1.0 / np.median(steps)) if len(steps) else None
 
 
 def match(candidates, max_duration):

@@ -167,11 +167,13 @@ class Collector:
 
         A conversion or labelling error is recorded in ``frame.error`` (and raised again when it
         is not an AtomError / ValueError, so the caller can log the bug); ``ready(frame)``
-        throttles frames no save waits for.
+        throttles frames no save waits for. Frames overtaken by the one taken are counted
+        (:meth:`~.buffer.FrameBuffer.counts`).
         """
         frame = self.frames.wait_next(sensor, timeout, ready)
         if frame is None:
             return None
+        tic = time.monotonic()
         try:
             frame.finish(self.label(convert(frame.raw)))
         except (AtomError, ValueError) as exc:
@@ -180,7 +182,7 @@ class Collector:
             frame.finish(error=f"labelling failed: {exc!r}")
             raise
         finally:
-            self.frames.notify()
+            self.frames.finished(frame, time.monotonic() - tic)
         return frame
 
     def latest(self):
