@@ -9,8 +9,9 @@ draws each) and sent again with new stamps. Every second ``~published`` (std_msg
 ``{sensor: messages published}``) says how many went out.
 
 Parameters: ``~sensors`` (comma list of ``name:Hz``, default ``cam_hd:30,cam_4k:10,lidar:10,depth:30``).
-Run as a node: ``real_size_stream.py _sensors:=cam_hd:30,lidar:10``. :func:`write_setup` writes
-the matching description and config for collect_data.
+Run as a node: ``real_size_stream.py _sensors:=cam_hd:30,lidar:10``. ``real_size_stream.py --setup
+FOLDER SENSORS`` writes the matching description and config for collect_data (:func:`write_setup`)
+and prints the config's path.
 """
 import json
 import os
@@ -19,7 +20,6 @@ import threading
 import time
 
 import numpy as np
-import yaml
 
 #: name -> (modality, topic, optical frame)
 SENSORS = {"cam_hd": ("rgb", "/cam_hd/image_raw", "cam_hd_optical"),
@@ -77,7 +77,7 @@ def write_setup(folder, sensors):
                              "topic_name": topic, "modality": modality}
     path = os.path.join(folder, "config.yml")
     with open(path, "w") as f:
-        yaml.safe_dump(cfg, f, sort_keys=False)
+        json.dump(cfg, f, indent=2)  # JSON is YAML
     return path
 
 
@@ -158,6 +158,9 @@ def _static_tf(sensors):
 
 
 def main():
+    if sys.argv[1:2] == ["--setup"]:
+        print(write_setup(sys.argv[2], parse_sensors(sys.argv[3])))
+        return 0
     import rospy
     from std_msgs.msg import String
     rospy.init_node("real_size_stream")

@@ -251,6 +251,15 @@ class DropReport:
                 f"dropped {dropped - before} older in the last {max(now - since, 0.0):.0f} s ({dropped} since the start)")
 
 
+def labelling_fields(counts, order):
+    """The readiness' per-sensor labelling lists ``received``, ``labelled``, ``dropped`` (int) and
+    ``label_ms`` (float), in ``order``, from :meth:`FrameBuffer.counts`."""
+    rows = [counts[s] for s in order]
+    out = {k: [int(c[k]) for c in rows] for k in ("received", "labelled", "dropped")}
+    out["label_ms"] = [float(c["label_ms"]) for c in rows]
+    return out
+
+
 def message_rate(frames):
     """Message rate (Hz) of a sensor from its buffered frames' stamps (median step), or None."""
     steps = np.diff([f.stamp for f in frames])

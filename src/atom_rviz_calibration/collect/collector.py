@@ -17,7 +17,7 @@ import numpy as np
 
 from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
 from ..errors import AtomError, CollectError, DatasetError
-from .buffer import Frame, FrameBuffer
+from .buffer import DropReport, Frame, FrameBuffer, message_rate
 from .labelling.camera import detect_corners
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
@@ -108,6 +108,7 @@ class Collector:
         self.label_wait = float(label_wait)
         self.lock = threading.Lock()        # serialises saves and deletes
         self.frames = FrameBuffer(list(sensors), max_frames, max_span)
+        self.drops = DropReport(30.0)
         self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
                       if c["modality"] in LIDAR_MODALITIES}
 
@@ -184,6 +185,11 @@ class Collector:
         finally:
             self.frames.finished(frame, time.monotonic() - tic)
         return frame
+
+    def drop_line(self, sensor):
+        """A line saying that ``sensor``'s labelling is slower than its messages and drops some (at
+        most one every 30 s per sensor, see :class:`~.buffer.DropReport`), or None."""
+        return self.drops.line(sensor, self.frames.counts()[sensor], message_rate(self.frames.snapshot()[sensor]))
 
     def latest(self):
         """``{sensor: Labelled}`` of each sensor's newest labelled message."""

@@ -2,10 +2,10 @@
 
 Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan) and keeps a
 short stamped buffer of each (collect.buffer); one worker thread per sensor labels the newest
-message, so labelling slower than the messages never falls behind: the older messages are dropped
-(counted in the readiness, and logged at most every 30 s per sensor). Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner
-and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
-and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
+message; slower than its messages, it drops the older ones (counted in the readiness, logged).
+Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner and the
+board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point) and
+``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
 marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
 (``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
@@ -99,14 +99,6 @@ class SensorWorker(threading.Thread):
     def _convert(self, msg):
         return observation(self.sensor, self.modality, msg, self.node.camera_info.get(self.sensor))
 
-    def _say_drops(self):
-        """Log (throttled, per sensor) when labelling is slower than the messages and drops some."""
-        frames = self.node.collector.frames
-        line = self.node.drop_report.line(self.sensor, frames.counts()[self.sensor],
-                                          col.message_rate(frames.snapshot()[self.sensor]))
-        if line:
-            rospy.loginfo("collect_data: %s", line)
-
     def run(self):
         collector = self.node.collector
         while not rospy.is_shutdown():
@@ -121,7 +113,8 @@ class SensorWorker(threading.Thread):
             if frame is None:
                 continue
             self.last_time = time.monotonic()
-            self._say_drops()
+            if (line := collector.drop_line(self.sensor)):  # labelling slower than the messages (throttled)
+                rospy.loginfo("collect_data: %s", line)
             if frame.item is None:
                 rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {frame.error}")
                 continue
@@ -165,7 +158,6 @@ class CollectDataNode:
         self.joint_history = collections.deque(maxlen=400)
         self._joint_lock = threading.Lock()
         self.pubs, self.workers, self.subs, self.info_topics = {}, {}, [], {}
-        self.drop_report = col.DropReport(30.0)
         for s, c in sensors.items():
             mtype = {"Image": Image, "PointCloud2": PointCloud2, "LaserScan": LaserScan}[MSG_TYPES[c["modality"]]]
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
@@ -384,8 +376,8 @@ class CollectDataNode:
 
     def _readiness_tick(self):
         plan = self.collector.plan(self._missing_info())
-        msg = CollectReadiness(**col.readiness_fields(plan, self.cfg["sensors"], self.auto_save))
-        self._labelling_counts(msg)
+        msg = CollectReadiness(**col.readiness_fields(plan, self.cfg["sensors"], self.auto_save),
+                               **col.labelling_fields(self.collector.frames.counts(), self.cfg["sensors"]))
         msg.header.stamp = rospy.Time.now()
         self.readiness_pub.publish(msg)
         newest = [f[-1].stamp for f in self.collector.frames.snapshot().values() if f]
@@ -393,13 +385,6 @@ class CollectDataNode:
             return
         if self._auto_busy.acquire(blocking=False):  # one auto save at a time, off this loop
             threading.Thread(target=self._auto_save, daemon=True).start()
-
-    def _labelling_counts(self, msg):
-        """Fill the readiness' per-sensor labelling counts (received, labelled, dropped, label_ms)."""
-        counts = self.collector.frames.counts()
-        rows = [counts[s] for s in msg.sensors]
-        msg.received, msg.labelled, msg.dropped = ([int(c[k]) for c in rows] for k in ("received", "labelled", "dropped"))
-        msg.label_ms = [float(c["label_ms"]) for c in rows]
 
     def _auto_save(self):
         try:
