@@ -16,9 +16,12 @@ import time
 import numpy as np
 
 from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
+from ..dataset.atom_keys import SCAN_INLINE, atom_header, joint_record
+from ..dataset.files import ATOM_DEPTH_SCALE, depth_png
 from ..errors import AtomError, CollectError, DatasetError
 from .buffer import DropReport, Frame, FrameBuffer, message_rate
 from .labelling.camera import detect_corners
+from .labelling.depth import label_depth
 from .labelling.lidar2d import label_scan
 from .labelling.lidar3d import label_cloud
 from .orientation import cross_check, turned
@@ -27,6 +30,10 @@ from .still import detection, judge
 
 #: Default LiDAR seed (sensor frame, metres) until the user moves the ``data_labeler`` marker.
 DEFAULT_SEED = (2.0, 0.0, 0.0)
+#: Default depth-camera seed (optical frame: 2 m along the optical axis).
+DEFAULT_DEPTH_SEED = (0.0, 0.0, 2.0)
+#: Modalities labelled from a seed point (the ``data_labeler`` markers).
+SEEDED_MODALITIES = tuple(LIDAR_MODALITIES) + ("depth",)
 
 
 class Observation:
@@ -97,26 +104,31 @@ class Collector:
         Seconds (wall clock) a save waits for its messages' labels.
     max_frames, max_span : int, float
         Buffer bounds per sensor: frames, and seconds of stamps.
+    description : geometry.Robot, optional
+        The robot description: each stored joint position then carries its URDF joint (type, axis,
+        origin, links; the dataset's joint record).
     """
 
     def __init__(self, sensors, patterns, max_duration, store, chains, extra_transforms=(), tolerances=None,
-                 label_wait=2.0, max_frames=20, max_span=2.0):
+                 label_wait=2.0, max_frames=20, max_span=2.0, description=None):
         self.sensors, self.patterns = sensors, patterns
         self.max_duration = max_duration
         self.store, self.chains, self.extra_transforms = store, chains, list(extra_transforms)
         self.tol = tolerances or Tolerances()
         self.label_wait = float(label_wait)
+        self.description = description
         self.lock = threading.Lock()        # serialises saves and deletes
         self.frames = FrameBuffer(list(sensors), max_frames, max_span)
         self.drops = DropReport(30.0)
-        self.seeds = {s: np.array(DEFAULT_SEED, dtype=float) for s, c in sensors.items()
-                      if c["modality"] in LIDAR_MODALITIES}
+        self.seeds = {s: np.array(DEFAULT_DEPTH_SEED if c["modality"] == "depth" else DEFAULT_SEED, dtype=float)
+                      for s, c in sensors.items() if c["modality"] in SEEDED_MODALITIES}
 
     # ------------------------------------------------------------------------------ labelling
     def set_seed(self, sensor, xyz):
-        """Move ``sensor``'s LiDAR seed to ``xyz`` (3,) metres, its data frame."""
+        """Move ``sensor``'s (LiDAR or depth camera) seed to ``xyz`` (3,) metres, its data frame."""
         if sensor not in self.seeds:
-            raise CollectError(f"'{sensor}' is not a LiDAR sensor (LiDARs: {', '.join(self.seeds) or 'none'})")
+            raise CollectError(f"'{sensor}' is not a LiDAR or depth sensor (seeded sensors: "
+                               f"{', '.join(self.seeds) or 'none'})")
         xyz = np.asarray(xyz, dtype=float).ravel()
         if xyz.shape != (3,) or not np.all(np.isfinite(xyz)):
             raise CollectError(f"seed of '{sensor}' must be 3 finite numbers, got {xyz.tolist()}")
@@ -146,10 +158,12 @@ class Collector:
                 r = label_scan(p["ranges"], p["angle_min"], p["angle_increment"], self.seeds[obs.sensor],
                                pattern, range_max=p.get("range_max"))
                 labels[name] = {k: r[k] for k in ("detected", "idxs", "idxs_limit_points")}
-            else:  # depth: stored, not labelled by this package yet
-                r = {"detected": False}
-                labels[name] = {"detected": False, "idxs": [], "idxs_limit_points": []}
-            if modality in LIDAR_MODALITIES and r.get("detected"):
+            else:  # depth
+                r = label_depth(p["image"], p.get("K"), self.seeds[obs.sensor], pattern)
+                labels[name] = {k: r[k] for k in ("detected", "idxs", "idxs_limit_points")}
+                if r["reason"]:
+                    extra["reasons"][name] = r["reason"]
+            if modality in SEEDED_MODALITIES and r.get("detected"):
                 extra["centre"] = np.asarray(r["centre"], dtype=float)[:3]
                 self.seeds[obs.sensor] = extra["centre"].copy()
         return Labelled(obs, labels, extra)
@@ -202,19 +216,34 @@ class Collector:
     # ------------------------------------------------------------------------------ saving
     def _entry(self, item, side_files):
         s, modality, p = item.obs.sensor, self.sensors[item.obs.sensor]["modality"], item.obs.payload
+        header = atom_header(item.obs.header)
+        if modality == "depth":  # ATOM's side file: uint16 tenths of a millimetre
+            img = depth_png(p["image"])
+            name = f"{s}_{{key}}.png"
+            side_files[name] = img
+            return {"header": header, "height": int(img.shape[0]), "width": int(img.shape[1]),
+                    "encoding": "16UC1", "is_bigendian": 0, "step": 2 * int(img.shape[1]),
+                    "depth_scale": ATOM_DEPTH_SCALE, "data_file": name}
         if modality in IMAGE_MODALITIES:
             img = p["image"]
             name = f"{s}_{{key}}.png"
             side_files[name] = img
-            return {"header": item.obs.header, "height": int(img.shape[0]), "width": int(img.shape[1]),
+            return {"header": header, "height": int(img.shape[0]), "width": int(img.shape[1]),
                     "encoding": p.get("encoding", "bgr8"), "is_bigendian": 0, "data_file": name}
         if modality == "lidar3d":
             f = p["fields"]
             name = f"{s}_{{key}}.pcd"
             side_files[name] = {k: np.asarray(v) for k, v in f.items()}
-            return {"header": item.obs.header, "height": 1, "width": int(len(f["x"])),
+            return {"header": header, "height": 1, "width": int(len(f["x"])),
                     "fields": list(f), "is_dense": True, "data_file": name}
-        return dict(p["scan"], header=item.obs.header)
+        return dict(p["scan"], header=header, **SCAN_INLINE)
+
+    def _joints(self, positions, transforms):
+        """The collection's joint records (docs/dataset.md) from ``{joint: {"position": q}}``."""
+        known = self.description.joints if self.description is not None else {}
+        return {n: dict(r, **joint_record(r["position"], known.get(n), transforms))
+                if isinstance(r, dict) and isinstance(r.get("position"), (int, float)) else r
+                for n, r in positions.items()}
 
     def _transforms(self, lookup, stamp):
         out, problems = {}, []
@@ -323,7 +352,7 @@ class Collector:
             notes, problems = self._cross_check(items, labels, transforms)
             if problems:
                 return False, "not saved: " + "; ".join(problems)
-            j = joints(stamp) if callable(joints) else (joints or {})
+            j = self._joints(joints(stamp) if callable(joints) else (joints or {}), transforms)
             try:
                 key = self.store.add_collection(data, labels, transforms, j, side_files)
             except (DatasetError, OSError) as exc:

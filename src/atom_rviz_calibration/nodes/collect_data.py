@@ -2,14 +2,13 @@
 
 Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan) and keeps a
 short stamped buffer of each (collect.buffer); one worker thread per sensor labels the newest
-message; slower than its messages, it drops the older ones (counted in the readiness, logged).
-Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner and the
-board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point) and
-``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
+message (the older ones it cannot reach are dropped). Publishes ``/collect_data/<sensor>/labelled``
+(images with corner ids, the origin corner and the board axes; PointCloud2 of the board points,
+field ``label`` 1 = board, 2 = limit point) and ``/collect_data/readiness`` (~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
-(``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
-:mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR and depth camera, in its data frame). The
+saved data's views (``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``)
+are in :mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
@@ -44,6 +43,7 @@ from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..config.reload import COLLECT_DATA_LIVE, reload_answer
 from ..dataset import DatasetStore, sensor_entry
+from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
@@ -87,11 +87,9 @@ class SensorWorker(threading.Thread):
 
     def __init__(self, node, sensor):
         super().__init__(daemon=True, name=f"label_{sensor}")
-        self.node, self.sensor = node, sensor
+        self.node, self.sensor, self.last_time = node, sensor, -1e18
         cfg = node.cfg["sensors"][sensor]
-        self.modality = cfg["modality"]
-        self.period = 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
-        self.last_time = -1e18
+        self.modality, self.period = cfg["modality"], 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
 
     def _ready(self, frame):  # ~throttle: a message no save waits for is labelled at most this often
         return not self.period or time.monotonic() - self.last_time >= self.period
@@ -163,8 +161,7 @@ class CollectDataNode:
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
             self.workers[s] = SensorWorker(self, s)
             self.workers[s].start()
-            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self._on_message, s, queue_size=2,
-                                              buff_size=2 ** 24))
+            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self._on_message, s, queue_size=2, buff_size=2 ** 24))
             if c["modality"] in IMAGE_MODALITIES:
                 info = self.info_topics[s] = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
                 self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
@@ -271,6 +268,8 @@ class CollectDataNode:
         header = Header(frame_id=h.get("frame_id", ""))
         header.stamp = rospy.Time.from_sec(item.stamp)
         if modality in IMAGE_MODALITIES:
+            if modality == "depth":  # seeded like a LiDAR: its marker follows the board
+                self._follow_seed(s)
             if self.pubs[s].get_num_connections() and modality == "rgb":
                 img = draw_detection(item.obs.payload["image"], label, self.patterns[name],
                                      item.extra.get("reasons", {}).get(name, ""))
@@ -324,7 +323,8 @@ class CollectDataNode:
         return SaveCollectionResponse(success=ok, message=message)
 
     def on_delete(self, req):
-        ok, message = self.collector.delete(req.collection_name)
+        key, why = resolve_collection_name(req.collection_name, self.collector.store.keys())
+        ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
             self.view.changed()
