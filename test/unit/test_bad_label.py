@@ -8,6 +8,7 @@ import pytest
 
 from atom_rviz_calibration.cli import calibrate as calibrate_cli
 from atom_rviz_calibration.dataset import load_dataset, save_dataset
+from atom_rviz_calibration.demo import robot
 from atom_rviz_calibration.demo.config import demo_pattern
 from atom_rviz_calibration.demo.maker import make_dataset
 from atom_rviz_calibration.optim import ACCURACY_BARS, Options, build_problem, calibrate, initial_state, solve
@@ -158,7 +159,8 @@ def test_results_file_keys_for_the_panel(flipped, tmp_path):
                     "sigma_translation_mm", "sigma_rotation_deg"):
             assert s[key] is not None, (name, key)
         assert s["noise_sigma_configured"] == (0.5 if s["modality"] == "rgb" else 0.01)
-        assert s["noise_sigma"] == pytest.approx(s["noise_sigma_configured"], rel=0.1)  # 0.5 px / 1 cm injected
+        injected = robot.DEPTH_NOISE_AT_1M if s["modality"] == "depth" else s["noise_sigma_configured"]
+        assert s["noise_sigma"] == pytest.approx(injected, rel=0.1)  # 0.5 px / 1 cm / the depth camera's 2 mm at 1 m
         if s["modality"] == "rgb":
             assert s["rms_per_point"] == pytest.approx(np.sqrt(2) * s["rms"], rel=1e-9)
         else:

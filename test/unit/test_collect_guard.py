@@ -110,7 +110,8 @@ def test_a_moving_scene_is_refused_with_the_reason(tmp_path, base):
     assert "world_camera" not in msg and len(c.store) == 0
     r = col.readiness_fields(c.plan(), SENSORS, False)
     assert r["sensors"] == list(SENSORS) and not r["ready"]
-    assert r["still"] == [False, True, False, True] and r["detected"] == [True] * 4 and r["fresh"] == [True] * 4
+    assert dict(zip(r["sensors"], r["still"])) == {s: s not in ("hand_camera", "lidar3d") for s in SENSORS}
+    assert r["detected"] == [True] * len(SENSORS) and r["fresh"] == [True] * len(SENSORS)
     assert r["reasons"][0].startswith("moving (corners moved 3.0 px") and r["reasons"][1] == ""
     assert r["message"].startswith("not ready: hand_camera: moving")
 
@@ -132,18 +133,18 @@ def test_a_scene_that_just_stopped_is_saved_after_the_still_window(tmp_path, bas
 
 def test_a_stale_sensor_is_refused_and_not_fresh(tmp_path, base):
     c = make_collector(tmp_path)
-    feed(c, base, [99.6, 99.8, 100.0], sensors=["hand_camera", "world_camera", "lidar3d"])
+    feed(c, base, [99.6, 99.8, 100.0], sensors=[s for s in SENSORS if s != "lidar2d"])
     feed(c, base, [99.0, 99.2], sensors=["lidar2d"])
     ok, msg = c.save(nominal_lookup({}), {})
     assert not ok and "lidar2d message 0.80 s older than hand_camera (max_duration_between_msgs = 0.5 s)" in msg
     r = col.readiness_fields(c.plan(), SENSORS, True)
-    assert r["fresh"] == [True, True, True, False] and r["auto_save"] is True
-    assert r["reasons"][3] == "newest message 0.80 s older than hand_camera's"
+    assert dict(zip(r["sensors"], r["fresh"])) == {s: s != "lidar2d" for s in SENSORS} and r["auto_save"] is True
+    assert r["reasons"][r["sensors"].index("lidar2d")] == "newest message 0.80 s older than hand_camera's"
 
 
 def test_not_detected_sensors_do_not_veto_but_nothing_detected_does(tmp_path, base):
     c = make_collector(tmp_path)
-    feed(c, base, [99.6, 99.8, 100.0], sensors=["hand_camera", "world_camera", "lidar3d"])
+    feed(c, base, [99.6, 99.8, 100.0], sensors=[s for s in SENSORS if s != "lidar2d"])
     feed(c, base, [99.6, 99.8, 100.0], sensors=["lidar2d"], detected=False)
     p = c.plan()
     assert p.ready and p.message() == "ready to save (lidar2d: pattern not detected)"

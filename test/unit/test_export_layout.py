@@ -35,7 +35,7 @@ def layout(tmp_path, monkeypatch):
     store = DatasetStore(str(session), cfg.data, d["sensors"], d["patterns"])  # what collect_data does
     d["calibration_config"] = store.dataset["calibration_config"]
     for f in os.listdir(demo):
-        if f.endswith(".pcd"):
+        if f.endswith((".pcd", ".png")):  # the side files (clouds, depth images)
             shutil.copy(demo / f, session / f)
     save_dataset(d, str(session / "dataset.json"))
     elsewhere = tmp_path / "elsewhere"

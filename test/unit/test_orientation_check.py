@@ -86,25 +86,38 @@ def test_a_single_camera_or_charuco_is_not_checked():
     assert cross_check(cams, P, transforms, chains) == ([], [], [])
 
 
-def test_the_collector_refuses_a_demo_collection_whose_chessboard_label_is_turned(tmp_path):
-    """The demo robot with a chessboard, at the nominal estimate (a few cm / degrees from the truth)."""
+def _turned_world_camera(tmp_path, third_camera_sees):
+    """A demo collection (chessboard, nominal estimate) whose world_camera label is turned by 180
+    degrees; rgbd_rgb, the third camera, sees the board or not. (collector, save answer)."""
     sim = DemoSim(0, "chessboard")
     c = make_collector(tmp_path)
     c.patterns = {"pattern_1": sim.pattern}
     stop = next(st for st in STOPS if all(sim.exact_corners(s, st.joints, st.T_world_pattern)[1].all()
                                           for s in robot.CAMERAS))
-    items = {}
     for k, t in enumerate((99.8, 99.9, 100.0)):
         for s, obs in observations(stop, t, rng=np.random.default_rng(k)).items():
             if s in robot.CAMERAS:
                 obs.payload["image"] = sim.image(s, stop.joints, stop.T_world_pattern, 2.0, np.random.default_rng(k))
-            items[s] = c.label(obs)
+            item = c.label(obs)
+            lab = item.labels["pattern_1"]
             if s == "world_camera":
-                lab = items[s].labels["pattern_1"]
-                assert lab["detected"], items[s].extra
+                assert lab["detected"], item.extra
                 lab["idxs"] = turned(lab["idxs"], sim.pattern.n_corners)
-            c.update(items[s])
-    ok, msg = c.save(nominal_lookup(stop.joints), {})
+            if s == "rgbd_rgb" and not third_camera_sees:
+                lab.update(detected=False, idxs=[])
+            c.update(item)
+    return c, c.save(nominal_lookup(stop.joints), {})
+
+
+def test_a_turned_label_is_turned_back_when_two_other_cameras_agree(tmp_path):
+    c, (ok, msg) = _turned_world_camera(tmp_path, third_camera_sees=True)
+    assert ok, msg
+    assert "world_camera: chessboard label turned by 180 deg to agree with hand_camera, rgbd_rgb" in msg
+    assert len(c.store) == 1
+
+
+def test_the_collector_refuses_a_collection_whose_two_cameras_disagree_by_a_turn(tmp_path):
+    c, (ok, msg) = _turned_world_camera(tmp_path, third_camera_sees=False)
     assert not ok, msg
     assert "hand_camera and world_camera see the chessboard turned by 1" in msg and "cannot be told" in msg
     assert len(c.store) == 0
