@@ -15,7 +15,8 @@ add_service_files(FILES
   SetSensorInteractiveMarker.srv
   SaveCollection.srv
   DeleteCollection.srv
-  GetDataset.srv)
+  GetDataset.srv
+  GetSummary.srv)
 add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg)
 generate_messages(DEPENDENCIES std_msgs)
 

@@ -7,7 +7,7 @@ and fsync'ed, then ``os.replace`` swaps it in (atomic on POSIX within one file s
 import os
 import tempfile
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write_bytes", "atomic_write_chunks", "atomic_write_text"]
 
 
 def _default_mode():
@@ -17,14 +17,21 @@ def _default_mode():
 
 
 def atomic_write_bytes(path, data, mode=None):
-    """Write ``data`` to ``path`` atomically.
+    """Write ``data`` (bytes, the complete new content) to ``path`` atomically; see
+    :func:`atomic_write_chunks`."""
+    return atomic_write_chunks(path, (data,), mode)
+
+
+def atomic_write_chunks(path, chunks, mode=None):
+    """Write the concatenation of ``chunks`` to ``path`` atomically, one chunk at a time (a large
+    file never needs to be one bytes object in memory).
 
     Parameters
     ----------
     path : str
         Destination file; its folder must exist.
-    data : bytes
-        Complete new content.
+    chunks : iterable of bytes-like
+        Complete new content, in order.
     mode : int, optional
         Permission bits of the new file. Default: those of the existing file, else
         ``0o666 & ~umask`` (what ``open(path, "w")`` would give).
@@ -44,7 +51,8 @@ def atomic_write_bytes(path, data, mode=None):
     fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
-            f.write(data)
+            for chunk in chunks:
+                f.write(chunk)
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, mode)

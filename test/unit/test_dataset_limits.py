@@ -58,15 +58,16 @@ def test_a_refused_delete_rewrites_nothing(tmp_path):
     store = DatasetStore(str(tmp_path), {}, SENSORS)
     add(store)
     add(store, seed=1)
-    before = (tmp_path / "dataset.json").read_bytes()
-    store._dataset["collections"]["001"]["data"]["cam"]["data_file"] = "cam\x00001.png"  # as if loaded so
+    before = (tmp_path / "dataset.json").read_bytes(), (tmp_path / "dataset.journal").read_bytes()
+    store._texts["001"] = store._texts["001"].replace(b"cam_001.png", b"cam\\u0000001.png")  # as if loaded so
     with pytest.raises(DatasetError, match="collection '001' not deleted: data.cam.data_file"):
         store.delete_collection("001")
-    assert (tmp_path / "dataset.json").read_bytes() == before and len(store) == 2
+    after = (tmp_path / "dataset.json").read_bytes(), (tmp_path / "dataset.journal").read_bytes()
+    assert after == before and len(store) == 2
     for key in (None, ["001"], {"k": 1}, 1.5, "x\x00"):
         with pytest.raises(DatasetError, match="does not exist"):
             store.delete_collection(key)
-    assert (tmp_path / "dataset.json").read_bytes() == before
+    assert (tmp_path / "dataset.journal").read_bytes() == before[1]
 
 
 def test_the_store_names_an_unusable_folder(tmp_path):

@@ -24,8 +24,8 @@ def test_store_add_restart_delete(tmp_path):
     assert store.keys() == [] and store.next_key() == "000"
     assert [add(store, seed=i) for i in range(3)] == ["000", "001", "002"]
     folder = tmp_path / "ds"
-    assert {"cam_001.png", "lidar_002.pcd", "dataset.json", "dataset.json.bak"} <= set(os.listdir(folder))
-    on_disk = load_dataset(str(folder), check_files=True)
+    assert {"cam_001.png", "lidar_002.pcd", "dataset.json", "dataset.journal"} <= set(os.listdir(folder))
+    on_disk = load_dataset(str(folder), check_files=True)  # dataset.json + the journal's saves
     assert on_disk["_metadata"]["collections_count"] == 3
     assert on_disk["collections"]["001"]["data"]["cam"]["data_file"] == "cam_001.png"
     assert on_disk["calibration_config"] == {"world_link": "world"}
@@ -40,8 +40,11 @@ def test_store_add_restart_delete(tmp_path):
     with pytest.raises(DatasetError, match=r"collection '007' does not exist; existing: 000, 002"):
         store.delete_collection("007")
 
+    store.close()  # compacts: dataset.json alone holds everything, the previous one is the .bak
+    assert sorted(json.loads((folder / "dataset.json").read_text())["collections"]) == ["000", "002"]
+    assert (folder / "dataset.json.bak").exists()
     restarted = DatasetStore(str(folder), {"world_link": "world"}, {"cam": SENSORS["cam"]})
-    assert restarted.keys() == ["000", "002"] and restarted.next_key() == "003"
+    assert restarted.keys() == ["000", "002"] and restarted.next_key() == "004"  # 003 was used: not reused
     assert set(restarted.dataset["sensors"]) == set(SENSORS)  # old sensors stay described
     assert json.loads(restarted.to_json())["collections"].keys() == {"000", "002"}
     # get_dataset tells the panel where dataset.json is (calibrate -json); the file does not store it.
@@ -108,22 +111,58 @@ def test_store_refuses_corrupt_existing_dataset(tmp_path):
     assert (tmp_path / "dataset.json").read_text().endswith('"000": ')  # not overwritten
 
 
-def test_store_failed_save_rolls_back(tmp_path, monkeypatch):
+class _FullDisk:
+    """The os module for the journal, whose writes stop after ``room`` bytes with ENOSPC."""
+
+    def __init__(self, room):
+        self.room = room
+
+    def write(self, fd, data):
+        if self.room <= 0:
+            raise OSError(28, "No space left on device")
+        n = os.write(fd, bytes(data[:self.room]))
+        self.room -= n
+        return n
+
+    def __getattr__(self, name):
+        return getattr(os, name)
+
+
+@pytest.mark.parametrize("room", [0, 100])
+def test_store_failed_save_rolls_back(tmp_path, monkeypatch, room):
+    from atom_rviz_calibration.dataset import journal
     store = DatasetStore(str(tmp_path), {}, SENSORS)
     add(store)
-    before = (tmp_path / "dataset.json").read_bytes()
-
-    def full_disk(*args):
-        raise OSError(28, "No space left on device")
-    monkeypatch.setattr(ds, "atomic_write_bytes", full_disk)
+    before = (tmp_path / "dataset.journal").read_bytes()
+    monkeypatch.setattr(journal, "os", _FullDisk(room))  # a record torn by a full disk is cut off again
     with pytest.raises(OSError, match="No space left"):
         add(store, seed=1)
     with pytest.raises(OSError, match="No space left"):
         store.delete_collection("000")
     monkeypatch.undo()
-    assert store.keys() == ["000"] and (tmp_path / "dataset.json").read_bytes() == before
+    assert store.keys() == ["000"] and (tmp_path / "dataset.journal").read_bytes() == before
     assert not (tmp_path / "cam_001.png").exists() and (tmp_path / "cam_000.png").exists()
-    assert add(store) == "001"
+    assert add(store) == "001" and store.revision == 2
+    assert sorted(DatasetStore(str(tmp_path), {}, SENSORS).keys()) == ["000", "001"]
+
+
+def test_failed_compaction_loses_nothing(tmp_path, monkeypatch):
+    store = DatasetStore(str(tmp_path), {}, SENSORS)
+    add(store)
+    store.compact()
+    before = (tmp_path / "dataset.json").read_bytes()
+    add(store, seed=1)
+
+    def full_disk(*args):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(ds, "atomic_write_chunks", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        store.compact()
+    monkeypatch.undo()
+    assert (tmp_path / "dataset.json").read_bytes() == before
+    assert sorted(load_dataset(str(tmp_path))["collections"]) == ["000", "001"]  # the journal still has 001
+    assert add(store, seed=2) == "002"
+    assert sorted(DatasetStore(str(tmp_path), {}, SENSORS).keys()) == ["000", "001", "002"]
 
 
 def test_concurrent_adds_never_corrupt(tmp_path):
@@ -156,34 +195,95 @@ WRITER = textwrap.dedent("""
     import dataset_helpers as t
     from atom_rviz_calibration.dataset import DatasetStore
     import cv2  # noqa: F401  (loaded before "ready", so the kill lands among saves, not imports)
-    store = DatasetStore(sys.argv[1], {}, t.SENSORS)
+    idle = float(sys.argv[3])
+    store = DatasetStore(sys.argv[1], {}, t.SENSORS, compact_idle=None if idle != idle else idle)
     print("ready", flush=True)
     while True:
         print(t.add(store, n_idxs=20000), flush=True)
 """)
 
+# A writer on a 1 000-collection demo-like dataset (testing.bulk), compacting (rewriting ~30 MB) as
+# often as it can, so kills land in saves, in deletes and in compactions.
+BIG_WRITER = textwrap.dedent("""
+    import sys
+    sys.path[:0] = sys.argv[2].split("|")
+    import numpy as np
+    from atom_rviz_calibration.dataset import DatasetStore
+    from atom_rviz_calibration.testing.bulk import demo_parts
+    parts = demo_parts(templates=1)
+    data, labels, transforms, joints = parts["collections"][0]
+    store = DatasetStore(sys.argv[1], parts["calibration_config"], parts["sensors"], parts["patterns"],
+                         compact_idle=0.0)
+    image = np.zeros((48, 64, 3), np.uint8)
+    side = {"hand_camera_{key}.png": image, "world_camera_{key}.png": image, "lidar3d_{key}.pcd": parts["clouds"][0]}
+    print("ready", flush=True)
+    i = 0
+    while True:
+        key = store.add_collection(data, labels, transforms, joints, side)
+        print("saved", key, flush=True)
+        i += 1
+        if i % 3 == 0:
+            store.delete_collection(key)
+            print("deleted", key, flush=True)
+""")
 
-def test_sigkill_mid_save_never_loses_a_collection(tmp_path):
-    """SIGKILL a writer at random moments, restart it on the same folder, several times: the dataset
-    on disk always loads, with its side files, and holds every collection ever reported saved."""
-    rng = random.Random(11)
-    folder = str(tmp_path / "ds")
+
+def _paths():
     here = os.path.dirname(os.path.abspath(__file__))
-    paths = "|".join([here] + [p for p in sys.path if p])
-    saved = set()
-    for _ in range(3):
-        proc = subprocess.Popen([sys.executable, "-c", WRITER, folder, paths], stdout=subprocess.PIPE,
+    return "|".join([here] + [p for p in sys.path if p])
+
+
+def _kill_rounds(folder, script, args, rounds, rng, ready_timeout=120):
+    """Run ``script`` on ``folder`` and SIGKILL it at a random moment, ``rounds`` times; after each kill
+    the dataset on disk must load with its side files and hold every collection acknowledged (and
+    none acknowledged deleted). Returns ``(saved, deleted)`` over all rounds."""
+    saved, deleted = set(), set()
+    for _ in range(rounds):
+        proc = subprocess.Popen([sys.executable, "-c", script, folder, _paths()] + args, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
         assert proc.stdout.readline().strip() == "ready", proc.stderr.read()
-        time.sleep(rng.uniform(0.2, 0.6))
+        time.sleep(rng.uniform(0.3, 1.5))
         proc.send_signal(signal.SIGKILL)
-        out, _ = proc.communicate(timeout=10)
-        saved |= set(out.split())
+        out, _ = proc.communicate(timeout=30)
+        for line in out.splitlines():
+            words = line.split()
+            if words[:1] == ["deleted"]:
+                deleted.add(words[1])
+                saved.discard(words[1])
+            elif words:
+                saved.add(words[-1])
         if not saved and not os.path.exists(os.path.join(folder, "dataset.json")):
             continue  # killed before its first save: nothing to lose yet
-        on_disk = load_dataset(folder, check_files=True)
-        assert saved <= set(on_disk["collections"]), "a collection reported saved was lost"
+        on_disk = set(load_dataset(folder, check_files=True)["collections"])
+        assert saved <= on_disk, f"acknowledged collections lost: {sorted(saved - on_disk)}"
+        assert not deleted & on_disk, f"acknowledged deletes undone: {sorted(deleted & on_disk)}"
+        restarted = DatasetStore(folder, {}, {})  # what the node's restart reads; it agrees with the readers
+        assert set(restarted.keys()) == on_disk
+        restarted.close(compact=False)
+    return saved, deleted
+
+
+@pytest.mark.parametrize("compact_idle", [None, 0.0])
+def test_sigkill_mid_save_never_loses_a_collection(tmp_path, compact_idle):
+    """SIGKILL a writer at random moments, restart it on the same folder, several times: the dataset
+    on disk always loads, with its side files, and holds every collection ever reported saved."""
+    folder = str(tmp_path / "ds")
+    saved, _ = _kill_rounds(folder, WRITER, [str(compact_idle if compact_idle is not None else "nan")], 3,
+                            random.Random(11))
     DatasetStore(folder, {}, SENSORS)  # a restart clears the temp files of killed writes
     assert [f for f in os.listdir(folder) if f.endswith(".tmp")] == []
-    # the writer really was saving (a dataset of megabytes, rewritten per collection) when killed
-    assert len(saved) >= 6 and os.path.getsize(os.path.join(folder, "dataset.json")) > 600_000
+    # the writer really was saving (collections of ~170 kB each) when killed
+    assert len(saved) >= 6
+
+
+def test_sigkill_on_a_1000_collection_dataset(tmp_path):
+    """The same at scale: 1 000 collections (~30 MB of dataset.json) with saves, deletes and
+    compactions under way; nothing acknowledged is lost and the 1 000 stay intact."""
+    from atom_rviz_calibration.testing.bulk import bulk_dataset
+    folder = str(tmp_path / "big")
+    bulk_dataset(folder, 1000)
+    saved, deleted = _kill_rounds(folder, BIG_WRITER, [], 4, random.Random(5))
+    assert len(saved) >= 4 and deleted
+    on_disk = load_dataset(folder, check_files=True)["collections"]
+    assert {f"{i:03d}" for i in range(1000)} <= set(on_disk)
+    assert on_disk["999"]["labels"] and on_disk["999"]["data"]["lidar3d"]["data_file"] == "lidar3d_999.pcd"

@@ -13,13 +13,14 @@ import threading
 import numpy as np
 
 from ..errors import DatasetError
-from ..fileio import atomic_write_bytes
+from ..fileio import atomic_write_bytes, atomic_write_chunks
 from .check import check_dataset
 from .files import check_side_file_name, read_image, read_pcd
+from . import journal
 from .selection import describe_keys
 
 __all__ = ["DATASET_FILE", "DATASET_VERSION", "MAX_DEPTH", "collection_key", "dataset_folder", "dataset_file",
-           "load_dataset", "save_dataset", "load_sensor_data", "dumps", "too_deep"]
+           "load_dataset", "save_dataset", "save_dataset_chunks", "load_sensor_data", "dumps", "too_deep"]
 
 DATASET_FILE = "dataset.json"
 DATASET_VERSION = "3.0"
@@ -45,7 +46,8 @@ def dataset_file(path):
 
 
 def load_dataset(path, check_files=False):
-    """Load and check a dataset.
+    """Load and check a dataset: dataset.json plus the saves and deletes in the ``dataset.journal``
+    beside it that a running store has not compacted into it yet.
 
     Parameters
     ----------
@@ -67,6 +69,8 @@ def load_dataset(path, check_files=False):
         errors, each naming the collection and key at fault.
     """
     file = dataset_file(path)
+    # the journal first: a store compacting meanwhile replaces dataset.json before its journal
+    pending = journal.read_bytes(os.path.join(os.path.dirname(file), journal.JOURNAL_FILE))
     try:
         with open(file, encoding="utf-8") as f:
             text = f.read()
@@ -83,6 +87,8 @@ def load_dataset(path, check_files=False):
             hint += f"; the previous version is in {file}.bak"
         raise DatasetError(f"{file}: invalid JSON at line {exc.lineno}, column {exc.colno}: "
                            f"{exc.msg}{hint}") from None
+    if pending is not None and isinstance(dataset, dict) and isinstance(dataset.get("collections"), dict):
+        _replay(dataset, pending, os.path.join(os.path.dirname(file), journal.JOURNAL_FILE))
     deep = too_deep(dataset)
     if deep:
         raise DatasetError(f"{file}: not a dataset: {deep} is nested more than {MAX_DEPTH} levels deep")
@@ -90,6 +96,17 @@ def load_dataset(path, check_files=False):
     if errors:
         raise DatasetError(f"{file}: " + ("\n  ".join(errors) if len(errors) > 1 else errors[0]))
     return dataset
+
+
+def _replay(dataset, data, path):
+    """Apply the saves and deletes of ``dataset.journal`` that dataset.json does not hold yet."""
+    header, records, _ = journal.read_journal(data, path)
+    todo = journal.pending(header, records, dataset, path)
+    if todo:
+        journal.apply(dataset, todo, path)
+        meta = dataset.get("_metadata")
+        if isinstance(meta, dict):
+            meta["collections_count"] = len(dataset["collections"])
 
 
 #: Deepest nesting a dataset may have (dataset.json itself: 7 levels); deeper is garbage that would
@@ -205,6 +222,14 @@ def save_dataset(dataset, path):
     data = dumps(dataset).encode("utf-8")
     _backup(file)
     return atomic_write_bytes(file, data)
+
+
+def save_dataset_chunks(chunks, path):
+    """Write dataset.json from its JSON text in pieces (bytes), atomically, keeping the previous file as
+    ``dataset.json.bak`` (the store's compaction: the text is never one object in memory)."""
+    file = dataset_file(path)
+    _backup(file)
+    return atomic_write_chunks(file, chunks)
 
 
 def load_sensor_data(folder, dataset, collection, sensor):

@@ -1,42 +1,50 @@
-"""The incremental, thread-safe dataset store the collect_data node writes through."""
-import copy
-import datetime
-import getpass
+"""The incremental, thread-safe dataset store the collect_data node writes through.
+
+A save or delete appends one fsync'ed record to ``dataset.journal`` (journal.py) and answers: its
+cost does not grow with the dataset. :meth:`DatasetStore.compact` folds the journal into
+dataset.json (ATOM's v3, rewritten atomically) when the store has been idle for ``compact_idle``
+seconds, and on :meth:`DatasetStore.close`. Opening a folder replays the journal over dataset.json.
+Collections are kept as their JSON text, not as parsed objects (docs/dataset.md, "On disk:
+journal and compaction").
+"""
 import json
 import os
 import threading
+import time
 
 import numpy as np
 
 from ..errors import DatasetError
 from . import file as ds
-from .file import MAX_DEPTH, too_deep
+from .base import SECTIONS, read_base, side_files as side_files_of
+from .compaction import Compaction
 from .check import check_collection
+from .file import MAX_DEPTH, too_deep
 from .files import check_side_file_name, write_image, write_pcd
+from .journal import Journal, base_journal, pending, read_bytes, read_journal
 from .sections import got
 from .selection import describe_keys
+from .summary import Summary, label_facts, row_from_facts
 
 __all__ = ["DatasetStore"]
 
 KEY_PLACEHOLDER = "{key}"
 
 
-def _user():
-    try:
-        return getpass.getuser()
-    except Exception:  # no passwd entry (containers): not worth failing a save for
-        return "unknown"
+def _order(keys):
+    return sorted(keys, key=lambda k: (len(k), k))
 
 
-class DatasetStore:
-    """A dataset folder that collections are added to and deleted from, one atomic save each.
+class DatasetStore(Compaction):
+    """A dataset folder that collections are added to and deleted from, each acknowledged durably.
 
     Parameters
     ----------
     folder : str
-        Dataset folder (created if missing). An existing ``dataset.json`` in it is loaded, so
-        restarting the node never loses collections; a corrupt one raises rather than being
-        overwritten.
+        Dataset folder (created if missing). An existing ``dataset.json`` (and ``dataset.journal``)
+        in it is loaded, so restarting the node never loses collections; a corrupt one raises
+        rather than being overwritten. A dataset.json another program wrote is rewritten once in
+        the store's form (same content) before anything is journalled against it.
     config_data : dict
         Normalised config (``CalibrationConfig.data``), stored as ``calibration_config``.
     sensors : dict
@@ -44,15 +52,20 @@ class DatasetStore:
         sensors of old collections stay described.
     patterns : dict, optional
         The ``patterns`` section (pattern geometry).
+    compact_idle : float, optional
+        Seconds without a save or delete after which a background thread compacts the journal
+        into dataset.json. None (default): only :meth:`compact` and :meth:`close` do.
+    log : callable, optional
+        ``log(message)`` for a background compaction that failed (nothing is lost: the journal stays).
 
     Notes
     -----
-    All methods take one re-entrant lock (``store.lock``); side files and the JSON are written
-    while it is held, so concurrent service calls are serialised. Keys are never reused within one
-    store: after deleting "007" the next key is still max + 1.
+    All methods take one re-entrant lock (``store.lock``); do not hold it while calling
+    :meth:`add_collection` or :meth:`compact`. Keys are never reused within one store: after
+    deleting "007" the next key is still max + 1 (kept across restarts too).
     """
 
-    def __init__(self, folder, config_data, sensors, patterns=None):
+    def __init__(self, folder, config_data, sensors, patterns=None, compact_idle=None, log=None):
         if not isinstance(folder, str) or not folder or "\x00" in folder:
             raise DatasetError(f"dataset folder: expected a path, got {got(folder)}")
         self.folder = os.path.abspath(folder)
@@ -67,18 +80,27 @@ class DatasetStore:
             raise DatasetError(f"dataset folder {self.folder} is not writable")
         self.path = os.path.join(self.folder, ds.DATASET_FILE)
         self.lock = threading.RLock()
-        if os.path.exists(self.path):
-            dataset = ds.load_dataset(self.path)
-            dataset["sensors"] = {**dataset["sensors"], **copy.deepcopy(sensors)}
-        else:
-            dataset = {"_metadata": {}, "sensors": copy.deepcopy(sensors), "collections": {}}
-        dataset["calibration_config"] = json.loads(ds.dumps(config_data))
+        self._wake = threading.Condition(self.lock)
+        self._compacting = threading.Lock()
+        self._journal = Journal(self.folder)
+        self._texts, self._facts, self._files = {}, {}, {}
+        self._meta, self._other = {}, {}
+        self._sections = {"calibration_config": {}, "sensors": {}, "patterns": {}}
+        self._load()
+        self._sections["sensors"] = {**self._sections["sensors"], **json.loads(ds.dumps(sensors))}
+        self._sections["calibration_config"] = json.loads(ds.dumps(config_data))
         if patterns is not None:
-            dataset["patterns"] = json.loads(ds.dumps(patterns))
-        dataset.setdefault("patterns", {})
-        self._dataset = dataset
-        self._next = max((int(k) + 1 for k in dataset["collections"]), default=0)
+            self._sections["patterns"] = json.loads(ds.dumps(patterns))
+        self._summary = Summary(self._seq)
+        for key in _order(self._texts):
+            self._summary.set(key, self._row(key))
+        self.compact_idle, self._log, self._thread, self._closed = compact_idle, log, None, False
+        self._last_change = time.monotonic()
+        self.compaction_error = None
+        if self._lineage is None and self._texts:
+            self.compact()  # another program's dataset.json: the store's own from now on
 
+    # ------------------------------------------------------------------------------ opening
     def _remove_stale_temp_files(self):
         """Temp files of a writer killed mid-save (``.<name>.<random>.tmp``, ``dataset.json.bak.*.tmp``).
         One store owns a folder, so any found at start-up are garbage; the real files are intact."""
@@ -86,16 +108,116 @@ class DatasetStore:
             if name.endswith(".tmp") and (name.startswith(".") or name.startswith(ds.DATASET_FILE + ".bak.")):
                 _remove(os.path.join(self.folder, name))
 
+    def _load(self):
+        journal = read_bytes(self._journal.path)  # first: the order a reader needs (file.load_dataset)
+        if os.path.exists(self.path):
+            base = read_base(self.path)
+            self._meta, self._other = base["_metadata"], base["other"]
+            self._sections.update(base["sections"])
+            for key, text, facts, files in base["collections"]:
+                self._put(key, text, facts, files)
+        elif journal:
+            raise DatasetError(f"{self._journal.path} is there but {self.path} is not: nothing was changed; "
+                               "restore dataset.json (dataset.json.bak?) or move the journal away")
+        self._lineage, self._seq, nxt = base_journal({"_metadata": self._meta})
+        self._base_seq, self._base_sections = self._seq, self._sections_bytes()
+        self._disk_sections, self._journal_ok = self._base_sections, False
+        self._next = max([nxt] + [int(k) + 1 for k in self._texts if k.isdigit()])
+        if journal is None:
+            return
+        header, records, good_end = read_journal(journal, self._journal.path)
+        for record in pending(header, records, {"_metadata": self._meta}, self._journal.path):
+            self._replay(record)
+        if header is not None and (records[-1]["seq"] if records else header["base_seq"]) == self._seq:
+            self._journal.reopen(good_end)  # cuts a torn last line: it was never acknowledged
+            self._journal_ok = True
+
+    def _replay(self, record):
+        key = record["key"]
+        if isinstance(record.get("sections"), dict):
+            self._sections.update({n: v for n, v in record["sections"].items() if n in SECTIONS and isinstance(v, dict)})
+            self._disk_sections = self._sections_bytes()
+        if record["op"] == "delete":
+            self._pop(key)
+        else:
+            collection = record["collection"]
+            errors = check_collection(key, collection, self._sections["sensors"])
+            deep = too_deep(collection, MAX_DEPTH - 2)
+            if errors or deep or not key.isdigit():
+                raise DatasetError(f"{self._journal.path}: record {record['seq']}: "
+                                   + "; ".join(errors[:5] or [f"collection '{key}': bad key or nesting"]))
+            self._pop(key)
+            self._put(key, ds.dumps(collection).encode("utf-8"), label_facts(collection), side_files_of(collection))
+            self._next = max(self._next, int(key) + 1)
+        self._seq = record["seq"]
+
+    # ------------------------------------------------------------------------------ memory
+    def _put(self, key, text, facts, files):
+        self._texts[key], self._facts[key] = text, (facts, files)
+        for name in files:
+            self._files[name] = self._files.get(name, 0) + 1
+
+    def _pop(self, key):
+        if key not in self._texts:
+            return []
+        del self._texts[key]
+        _, files = self._facts.pop(key)
+        freed = []
+        for name in files:
+            self._files[name] -= 1
+            if not self._files[name]:
+                del self._files[name]
+                freed.append(name)
+        return freed
+
+    def _row(self, key):
+        return row_from_facts(key, self._facts[key][0], self._sections["sensors"], self._sections["patterns"])
+
+    def _sections_bytes(self):
+        return ds.dumps({n: self._sections[n] for n in SECTIONS}).encode("utf-8")
+
     # ------------------------------------------------------------------------------ reading
     def keys(self):
         """Collection keys, in order."""
         with self.lock:
-            return sorted(self._dataset["collections"], key=lambda k: (len(k), k))
+            return _order(self._texts)
 
     def next_key(self):
         """The key the next :meth:`add_collection` will use (hold ``store.lock`` to rely on it)."""
         with self.lock:
             return ds.collection_key(self._next)
+
+    @property
+    def revision(self):
+        """int: one more per save or delete (kept across restarts: the journal's sequence number)."""
+        with self.lock:
+            return self._seq
+
+    def summary(self, since_revision=0):
+        """The Collect Data tree's rows (see :mod:`.summary`): everything, or what changed after a revision.
+
+        Returns
+        -------
+        dict
+            ``revision``, ``n_collections``, ``full`` (True: ``rows_json`` holds every collection),
+            ``rows_json`` (JSON list text), ``removed`` (keys deleted since, when not full).
+        """
+        with self.lock:
+            return self._summary.answer(int(since_revision), self._seq, _order)
+
+    def _chunks(self, meta, sections, items, other):
+        """dataset.json's text in pieces (bytes): the sections, then each collection's own text."""
+        yield b'{"_metadata": ' + ds.dumps(meta).encode("utf-8")
+        for name in ("calibration_config", "sensors"):
+            yield b', "%s": %s' % (name.encode(), ds.dumps(sections[name]).encode("utf-8"))
+        yield b', "collections": {'
+        for i, (key, text) in enumerate(items):
+            yield b'%s"%s": ' % (b", " if i else b"", key.encode("ascii"))
+            yield text
+        yield b'}, "patterns": ' + ds.dumps(sections["patterns"]).encode("utf-8")
+        for name, value in other.items():
+            yield b", " + ds.dumps({name: value}).encode("utf-8")[1:-1]
+        yield b"}"
 
     def to_json(self):
         """The whole dataset as JSON text (what GetDataset returns).
@@ -104,34 +226,24 @@ class DatasetStore:
         Calibration tab) can pass it to ``calibrate -json``; the file on disk does not store it.
         """
         with self.lock:
-            shown = dict(self._dataset)
-            shown["_metadata"] = {**self._dataset.get("_metadata", {}), "dataset_file": self.path}
-            return ds.dumps(shown)
+            meta = {**self._meta, "collections_count": len(self._texts), "dataset_file": self.path}
+            meta.pop("journal", None)
+            chunks = list(self._chunks(meta, dict(self._sections), [(k, self._texts[k]) for k in self.keys()],
+                                       self._other))
+        return b"".join(chunks).decode("utf-8")
 
     @property
     def dataset(self):
-        """dict: a deep copy of the dataset (safe to use while other threads add collections)."""
-        with self.lock:
-            return copy.deepcopy(self._dataset)
+        """dict: the dataset, parsed afresh (safe to use while other threads add collections)."""
+        d = json.loads(self.to_json())
+        d["_metadata"].pop("dataset_file", None)
+        return d
 
     def __len__(self):
         with self.lock:
-            return len(self._dataset["collections"])
+            return len(self._texts)
 
     # ------------------------------------------------------------------------------ writing
-    def save(self):
-        """Write dataset.json now (atomic, with backup); :meth:`add_collection` calls it."""
-        with self.lock:
-            meta = self._dataset.setdefault("_metadata", {})
-            meta.update(version=ds.DATASET_VERSION, generator="atom_rviz_calibration", user=_user(),
-                        date=datetime.datetime.now().isoformat(timespec="seconds"),
-                        collections_count=len(self._dataset["collections"]))
-            return ds.save_dataset(self._dataset, self.path)
-
-    def _referenced_files(self, exclude=None):
-        return {e.get("data_file") for k, c in self._dataset["collections"].items() if k != exclude
-                for e in c.get("data", {}).values() if isinstance(e, dict) and e.get("data_file")}
-
     def _prepare(self, key, data, labels, transforms, joints, side_files):
         """The collection as plain JSON data with ``{key}`` substituted, and its side files."""
         for what, value, kind in (("data", data, "{sensor: message}"), ("labels", labels, "{pattern: {sensor: label}}"),
@@ -157,7 +269,7 @@ class DatasetStore:
         return collection, files
 
     def add_collection(self, data, labels, transforms, joints=None, side_files=None):
-        """Add one collection; side files are written first, then dataset.json (atomically).
+        """Add one collection: side files first, then one journal record (fsync'ed) before it returns.
 
         Parameters
         ----------
@@ -189,13 +301,12 @@ class DatasetStore:
         with self.lock:
             key = ds.collection_key(self._next)
             collection, files = self._prepare(key, data, labels, transforms, joints, side_files)
-            errors = check_collection(key, collection, self._dataset["sensors"])
+            errors = check_collection(key, collection, self._sections["sensors"])
             if errors:
                 raise DatasetError("\n".join(errors))
-            taken = self._referenced_files()
             for name in files:
                 check_side_file_name(name)
-                if name in taken:
+                if name in self._files:
                     raise DatasetError(f"collection '{key}': side file '{name}' already belongs to "
                                        "another collection")
             for sensor, entry in collection["data"].items():
@@ -203,18 +314,19 @@ class DatasetStore:
                 if name and name not in files and not os.path.isfile(os.path.join(self.folder, name)):
                     raise DatasetError(f"collection '{key}': data.{sensor}.data_file '{name}' is "
                                        "neither in side_files nor in the dataset folder")
+            text = ds.dumps(collection).encode("utf-8")
             written = []
             try:
                 for name, value in files.items():
                     written.append(os.path.join(self.folder, name))
                     self._write_side_file(key, name, value)
-                self._dataset["collections"][key] = collection
-                self.save()
+                self._append(b'"op": "add", "key": "%s"' % key.encode(), b', "collection": ' + text)
             except BaseException:
-                self._dataset["collections"].pop(key, None)
                 for path in written:
                     _remove(path)
                 raise
+            self._put(key, text, label_facts(collection), side_files_of(collection))
+            self._summary.set(key, self._row(key), self._seq)
             self._next += 1
             return key
 
@@ -229,7 +341,7 @@ class DatasetStore:
                                f"for .png/.tiff or a dict of arrays for .pcd, got {type(value).__name__}")
 
     def delete_collection(self, key):
-        """Delete a collection (and its side files, after dataset.json no longer names them).
+        """Delete a collection (one journal record), then its side files no other collection names.
 
         Raises
         ------
@@ -237,32 +349,55 @@ class DatasetStore:
             ``collection '007' does not exist; existing: 000-006``.
         """
         with self.lock:
-            collections = self._dataset["collections"]
             if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
                 key = ds.collection_key(key)
-            if not isinstance(key, str) or key not in collections:
+            if not isinstance(key, str) or key not in self._texts:
                 raise DatasetError(f"collection {got(key) if not isinstance(key, str) else repr(key)} does not "
-                                   f"exist; existing: {describe_keys(collections)}")
-            # everything that can refuse comes before dataset.json is rewritten
-            files = []
-            for sensor, entry in (collections[key].get("data") or {}).items():
+                                   f"exist; existing: {describe_keys(self._texts)}")
+            # everything that can refuse comes before the record is written
+            for sensor, entry in (json.loads(self._texts[key].decode("utf-8")).get("data") or {}).items():
                 name = entry.get("data_file") if isinstance(entry, dict) else None
                 if name is not None:
                     try:
-                        files.append(check_side_file_name(name))
+                        check_side_file_name(name)
                     except DatasetError as exc:
                         raise DatasetError(f"collection '{key}' not deleted: data.{sensor}.data_file: {exc}") from None
-            removed = collections.pop(key)
-            try:
-                self.save()
-            except BaseException:
-                collections[key] = removed
-                raise
-            still_used = self._referenced_files()
-            for name in files:
-                if name not in still_used:
-                    _remove(os.path.join(self.folder, name))
+            self._append(b'"op": "delete", "key": "%s"' % key.encode())
+            for name in self._pop(key):
+                _remove(os.path.join(self.folder, name))
+            self._summary.remove(key, self._seq)
             return key
+
+    def update_sensors(self, sensors):
+        """Merge sensor entries (e.g. a camera's ``camera_info`` once known) into the ``sensors`` section;
+        written with the next save or compaction."""
+        with self.lock:
+            self._sections["sensors"] = {**self._sections["sensors"], **json.loads(ds.dumps(sensors))}
+
+    def _append(self, head, body=b""):
+        """Journal one record (``seq`` and, when changed, the sections added here); fsync'ed on return."""
+        self._ensure_journal()
+        sections = self._sections_bytes()
+        extra = b', "sections": ' + sections if sections != self._disk_sections else b""
+        self._journal.append(b'{"seq": %d, %s%s%s}' % (self._seq + 1, head, extra, body))
+        self._seq += 1
+        if extra:
+            self._disk_sections = sections
+        self._last_change = time.monotonic()
+        self._start_compactor()
+        self._wake.notify_all()
+
+    def _ensure_journal(self):
+        """An open journal that continues dataset.json (held: ``self.lock``)."""
+        if self._journal.open:
+            return
+        if self._lineage is None:
+            self._compact_now()  # the first record of a new dataset: dataset.json names the lineage first
+        elif self._journal_ok and os.path.exists(self._journal.path):
+            self._journal.reopen()
+        else:
+            self._journal.start(self._lineage, self._seq)
+        self._journal_ok = True
 
 
 def _finite_scan(entry):
