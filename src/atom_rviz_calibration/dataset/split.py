@@ -23,7 +23,8 @@ def _skip(text, i):
 
 def _fail(text, pos, file, msg):
     err = json.JSONDecodeError(msg, text, min(pos, len(text)))
-    hint = " (the file ends early: truncated?)" if pos >= len(text.rstrip()) else ""
+    hint = " (the file ends early: truncated?)" if pos >= len(text.rstrip()) or msg.startswith("Unterminated string") \
+        else ""
     raise DatasetError(f"{file}: invalid JSON at line {err.lineno}, column {err.colno}: {msg}{hint}") from None
 
 

@@ -5,7 +5,8 @@ short stamped buffer of each (collect.buffer); one worker thread per sensor labe
 message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner
 and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
-``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
+``/collect_data/{save_collection,delete_collection,get_dataset,get_summary,set_auto_save}``, publishes
+``/collect_data/revision`` (Int64, latched: one more per save or delete) and serves the interactive
 marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
@@ -13,7 +14,8 @@ Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_d
 ``~auto_save`` (bool), ``~still_time`` (s, 2.0: still period before an auto save),
 ``~still_window`` (s, 0.5), ``~still_px`` (px, 1.0), ``~still_m`` (m, 0.01), ``~tf_timeout``
 (s, 0.5), ``~sync_wait`` (s, 2.0: how long a save waits for its messages' labels),
-``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``robot_description`` (when the config's
+``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``~compact_idle`` (s, 5.0: idle time before the
+dataset's journal is compacted into dataset.json), ``robot_description`` (when the config's
 description file cannot be read).
 """
 import collections
@@ -28,13 +30,14 @@ import rospy
 import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
-from std_msgs.msg import Header
+from std_msgs.msg import Header, Int64
 from std_srvs.srv import SetBool, SetBoolResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 from atom_rviz_calibration.msg import CollectReadiness
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
-                                       GetDatasetResponse, SaveCollection, SaveCollectionResponse)
+                                       GetDatasetResponse, GetSummary, GetSummaryResponse, SaveCollection,
+                                       SaveCollectionResponse)
 
 from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
@@ -135,8 +138,7 @@ class CollectDataNode:
         self.sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"],
                                                 c["topic_name"], chains[s]) for s, c in sensors.items()}
         self.camera_info, self.camera_info_known = {}, set()
-        store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                             {n: p.to_json() for n, p in self.patterns.items()})
+        store = self._open_store()
         max_d = self.cfg.get("max_duration_between_msgs")
         param = lambda name, default: float(rospy.get_param("~" + name, default))  # noqa: E731
         tol = col.Tolerances(param("still_px", col.STILL_PX), param("still_m", col.STILL_M),
@@ -169,7 +171,10 @@ class CollectDataNode:
         self.services = [rospy.Service("~save_collection", SaveCollection, self.on_save),
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
-                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save)]
+                         rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save),
+                         rospy.Service("~get_summary", GetSummary, self.on_summary)]
+        self.revision_pub = rospy.Publisher("~revision", Int64, queue_size=1, latch=True)
+        self.publish_revision()
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
                       "= %s s; still: %g px / %g m per frame over %g s; auto_save %s", len(sensors), ", ".join(sensors),
@@ -281,16 +286,36 @@ class CollectDataNode:
             pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(idxs))])
         self.pubs[s].publish(rc.numpy_to_cloud(pts, header, {"label": kind}))
 
+    # ------------------------------------------------------------------------------ store
+    def _open_store(self):
+        """The dataset store on ``~output``: saves are journalled, compacted into dataset.json after
+        ``~compact_idle`` s without a save (default 5) and when the node shuts down."""
+        store = DatasetStore(self.output, self.cfg, self.sensors_section,
+                             {n: p.to_json() for n, p in self.patterns.items()},
+                             compact_idle=float(rospy.get_param("~compact_idle", 5.0)),
+                             log=lambda m: rospy.logwarn("collect_data: %s", m))
+        rospy.on_shutdown(store.close)
+        return store
+
     def _refresh_store(self):
-        """Re-open the store once camera intrinsics become known, so dataset.json describes them."""
+        """Describe camera intrinsics in the dataset once they become known (written with the next save)."""
         new = {s for s in self.camera_info if s not in self.camera_info_known}
         if not new:
             return
         for s in new:
             self.sensors_section[s]["camera_info"] = rc.camera_info_to_dict(self.camera_info[s])
             self.camera_info_known.add(s)
-        self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                                                 {n: p.to_json() for n, p in self.patterns.items()})
+        self.collector.store.update_sensors({s: self.sensors_section[s] for s in new})
+
+    def publish_revision(self):
+        """``/collect_data/revision`` (latched): the store's revision, after each save or delete."""
+        self.revision_pub.publish(Int64(data=self.collector.store.revision))
+
+    def on_summary(self, req):
+        """GetSummary: the Collect Data tree's rows from memory (all, or those changed since a revision)."""
+        answer = self.collector.store.summary(req.since_revision)
+        return GetSummaryResponse(success=True, message=f"{answer['n_collections']} collections, revision "
+                                  f"{answer['revision']}", **answer)
 
     # ------------------------------------------------------------------------------ services
     def _missing_info(self):
@@ -302,6 +327,8 @@ class CollectDataNode:
             self._refresh_store()
         ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.publish_revision()
         return ok, message
 
     def on_save(self, req):
@@ -314,6 +341,8 @@ class CollectDataNode:
     def on_delete(self, req):
         ok, message = self.collector.delete(req.collection_name)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
+        if ok:
+            self.publish_revision()
         return DeleteCollectionResponse(success=ok, message=message)
 
     def on_get(self, req):
