@@ -91,9 +91,12 @@ def test_a_foreign_dataset_is_adopted_once_and_a_hand_edit_is_checked(tmp_path):
     store.close()
     text = (tmp_path / "dataset.json").read_text()
     (tmp_path / "dataset.json").write_text(text.replace('"x": 1.5', '"x": "abc"', 1))  # edited by hand
-    with pytest.raises(DatasetError, match=r"collection '000': labels\.pattern_1\.cam\.idxs\[0\]\.x: expected a "
-                                           r"finite number"):
-        DatasetStore(str(tmp_path), {}, SENSORS)
+    for opener in (lambda: DatasetStore(str(tmp_path), {}, SENSORS), lambda: load_dataset(str(tmp_path))):
+        with pytest.raises(DatasetError, match=r"collection '000': labels\.pattern_1\.cam\.idxs\[0\]\.x: expected "
+                                               r"a finite number"):
+            opener()
+    (tmp_path / "dataset.json").write_text(text)  # as compacted: read without checking every collection again
+    assert load_dataset(str(tmp_path)) == json.loads(text)
 
 
 def test_saves_during_a_compaction_are_kept(tmp_path, monkeypatch):

@@ -8,34 +8,23 @@ Pure Python; never imports rospy.
 """
 import json
 import os
-import zlib
 
 from ..errors import DatasetError
 from .check import MAX_ERRORS, check_collection, check_dataset
 from .file import MAX_DEPTH, dumps, too_deep
+from .journal import claimed_crc, collection_crc
 from .split import split_dataset
 from .summary import label_facts
 
-__all__ = ["SECTIONS", "collection_crc", "read_base", "side_files"]
+__all__ = ["SECTIONS", "read_base", "side_files"]
 
 SECTIONS = ("calibration_config", "sensors", "patterns")
-
-
-def collection_crc(key, text, crc=0):
-    """Running CRC-32 over the collections' ``key:text`` (bytes), as ``_metadata.journal.crc32`` holds it."""
-    return zlib.crc32(text, zlib.crc32(key.encode("ascii", "replace") + b":", crc))
 
 
 def side_files(collection):
     """The ``data_file`` names of a collection."""
     data = collection.get("data") if isinstance(collection, dict) else None
     return [e["data_file"] for e in (data or {}).values() if isinstance(e, dict) and isinstance(e.get("data_file"), str)]
-
-
-def _claimed_crc(meta):
-    info = meta.get("journal") if isinstance(meta, dict) else None
-    crc = info.get("crc32") if isinstance(info, dict) else None
-    return crc if isinstance(crc, int) and not isinstance(crc, bool) else None
 
 
 def _errors(key, value, sensors):
@@ -85,7 +74,7 @@ def read_base(path):
             if event[0] == "section":
                 _, name, value = event
                 if name == "_metadata":
-                    meta, claimed = value, _claimed_crc(value)
+                    meta, claimed = value, claimed_crc(value)
                 elif name in SECTIONS:
                     sections[name] = value
                 else:

@@ -15,7 +15,7 @@ import uuid
 
 from ..errors import DatasetError
 from . import file as ds
-from .base import collection_crc
+from .journal import collection_crc
 
 __all__ = ["Compaction"]
 

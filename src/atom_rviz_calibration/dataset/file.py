@@ -76,8 +76,15 @@ def load_dataset(path, check_files=False):
             text = f.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise DatasetError(f"cannot read dataset {file}: {exc}") from None
+    trusted = False
     try:
-        dataset = json.loads(text)
+        if text.startswith(_STORE_LAYOUT) and not check_files:
+            dataset, trusted = _parse_store_layout(text, file)
+        else:
+            dataset = json.loads(text)
+    except DatasetError as exc:
+        bak = f"; the previous version is in {file}.bak" if os.path.exists(file + ".bak") else ""
+        raise DatasetError(f"{exc}{bak}") from None
     except RecursionError:
         raise DatasetError(f"{file}: not a dataset: its JSON is nested more than {MAX_DEPTH} levels deep") from None
     except json.JSONDecodeError as exc:
@@ -87,26 +94,54 @@ def load_dataset(path, check_files=False):
             hint += f"; the previous version is in {file}.bak"
         raise DatasetError(f"{file}: invalid JSON at line {exc.lineno}, column {exc.colno}: "
                            f"{exc.msg}{hint}") from None
+    added = set()
     if pending is not None and isinstance(dataset, dict) and isinstance(dataset.get("collections"), dict):
-        _replay(dataset, pending, os.path.join(os.path.dirname(file), journal.JOURNAL_FILE))
-    deep = too_deep(dataset)
+        added = _replay(dataset, pending, os.path.join(os.path.dirname(file), journal.JOURNAL_FILE))
+    checked = dataset
+    if trusted:  # the collections the store checked when they were saved are not checked again
+        checked = {**dataset, "collections": {k: dataset["collections"][k] for k in added}}
+    deep = too_deep(checked)
     if deep:
         raise DatasetError(f"{file}: not a dataset: {deep} is nested more than {MAX_DEPTH} levels deep")
-    errors = check_dataset(dataset, os.path.dirname(file) if check_files else None)
+    errors = check_dataset(checked, os.path.dirname(file) if check_files else None)
     if errors:
         raise DatasetError(f"{file}: " + ("\n  ".join(errors) if len(errors) > 1 else errors[0]))
     return dataset
 
 
 def _replay(dataset, data, path):
-    """Apply the saves and deletes of ``dataset.journal`` that dataset.json does not hold yet."""
+    """Apply the saves and deletes of ``dataset.journal`` that dataset.json does not hold yet; the keys added."""
     header, records, _ = journal.read_journal(data, path)
     todo = journal.pending(header, records, dataset, path)
-    if todo:
-        journal.apply(dataset, todo, path)
-        meta = dataset.get("_metadata")
-        if isinstance(meta, dict):
-            meta["collections_count"] = len(dataset["collections"])
+    if not todo:
+        return set()
+    added = journal.apply(dataset, todo, path)
+    meta = dataset.get("_metadata")
+    if isinstance(meta, dict):
+        meta["collections_count"] = len(dataset["collections"])
+    return added
+
+
+_STORE_LAYOUT = '{"_metadata": '  # how the store's compaction starts dataset.json
+
+
+def _parse_store_layout(text, file):
+    """``(dataset, trusted)`` of a dataset.json in the store's layout, read one collection at a time:
+    ``trusted`` when its collections' text matches ``_metadata.journal.crc32`` (the store checked each
+    when it was saved; see docs/dataset.md, "On disk: journal and compaction")."""
+    from .split import split_dataset
+    dataset, crc, claimed = {}, 0, None
+    for event in split_dataset(text, file):
+        if event[0] == "section":
+            dataset[event[1]] = event[2]
+            if event[1] == "_metadata":
+                claimed = journal.claimed_crc(event[2])
+        elif event[0] == "collections":
+            dataset["collections"] = {}
+        else:
+            dataset["collections"][event[1]] = event[2]
+            crc = journal.collection_crc(event[1], event[3].encode("utf-8"), crc)
+    return dataset, claimed is not None and claimed == crc and isinstance(dataset.get("collections"), dict)
 
 
 #: Deepest nesting a dataset may have (dataset.json itself: 7 levels); deeper is garbage that would

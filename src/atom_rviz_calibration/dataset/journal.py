@@ -20,10 +20,22 @@ import zlib
 from ..errors import DatasetError
 from ..fileio import atomic_write_bytes
 
-__all__ = ["JOURNAL_FILE", "Journal", "apply", "base_journal", "encode_line", "pending", "read_bytes", "read_journal"]
+__all__ = ["JOURNAL_FILE", "Journal", "apply", "base_journal", "claimed_crc", "collection_crc", "encode_line", "pending", "read_bytes", "read_journal"]
 
 JOURNAL_FILE = "dataset.journal"
 _NAME, _VERSION = "atom_rviz_calibration", 1
+
+
+def collection_crc(key, text, crc=0):
+    """Running CRC-32 over the collections' ``key:text`` (bytes), as ``_metadata.journal.crc32`` holds it."""
+    return zlib.crc32(text, zlib.crc32(key.encode("ascii", "replace") + b":", crc))
+
+
+def claimed_crc(meta):
+    """``_metadata.journal.crc32`` of a dataset.json the store compacted, else None."""
+    info = meta.get("journal") if isinstance(meta, dict) else None
+    crc = info.get("crc32") if isinstance(info, dict) else None
+    return crc if isinstance(crc, int) and not isinstance(crc, bool) else None
 
 
 def encode_line(payload):
@@ -141,8 +153,8 @@ def pending(header, records, dataset, path):
 
 
 def apply(dataset, records, path, check=None):
-    """Apply journal records to a dataset dict in place (see the module docstring)."""
-    collections = dataset["collections"]
+    """Apply journal records to a dataset dict in place (see the module docstring); the keys added."""
+    collections, added = dataset["collections"], set()
     for record in records:
         sections = record.get("sections")
         if isinstance(sections, dict):
@@ -151,12 +163,15 @@ def apply(dataset, records, path, check=None):
                     dataset[name] = sections[name]
         if record["op"] == "delete":
             collections.pop(record["key"], None)
+            added.discard(record["key"])
             continue
         if check is not None:
             errors = check(record["key"], record["collection"], dataset.get("sensors", {}))
             if errors:
                 raise DatasetError(f"{path}: record {record['seq']}: " + "; ".join(errors[:5]))
         collections[record["key"]] = record["collection"]
+        added.add(record["key"])
+    return added
 
 
 def read_bytes(path):
