@@ -85,6 +85,7 @@ def test_a_journal_of_another_dataset_is_refused(tmp_path):
 def test_a_foreign_dataset_is_adopted_once_and_a_hand_edit_is_checked(tmp_path):
     written = write_dataset(str(tmp_path), 3)
     store = DatasetStore(str(tmp_path), {}, SENSORS)  # rewritten in the store's form, same content
+    assert store.revision == 1 and not store.summary(1)["full"]
     meta = json.loads((tmp_path / "dataset.json").read_text())["_metadata"]
     assert isinstance(meta["journal"]["id"], str) and isinstance(meta["journal"]["crc32"], int)
     assert load_dataset(str(tmp_path))["collections"] == json.loads(json.dumps(written["collections"]))

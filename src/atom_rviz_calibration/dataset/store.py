@@ -97,8 +97,9 @@ class DatasetStore(Compaction):
         self.compact_idle, self._log, self._thread, self._closed = compact_idle, log, None, False
         self._last_change = time.monotonic()
         self.compaction_error = None
-        if self._lineage is None and self._texts:
-            self.compact()  # another program's dataset.json: the store's own from now on
+        if self._lineage is None and self._texts:  # another program's dataset.json: the store's own from now on
+            self._seq = self._summary.first = 1  # revision 0 stays "nothing yet" for get_summary's clients
+            self.compact()
 
     # ------------------------------------------------------------------------------ opening
     def _remove_stale_temp_files(self):
