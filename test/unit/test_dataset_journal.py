@@ -207,3 +207,15 @@ def test_split_dataset_gives_each_collection_and_its_text(tmp_path):
     assert {e[1] for e in events if e[0] == "section"} == {"_metadata", "calibration_config", "sensors", "patterns"}
     with pytest.raises(DatasetError, match=r"invalid JSON at line 1, column \d+: .*truncated"):
         list(split_dataset(text[:len(text) // 2], "f"))
+
+
+def test_a_small_dataset_is_compacted_at_every_save(tmp_path):
+    store = DatasetStore(str(tmp_path), {}, SENSORS, compact_below=2 ** 20)
+    add(store)
+    add(store, seed=1)
+    store.delete_collection("000")
+    plain = json.loads((tmp_path / "dataset.json").read_text())  # ATOM's json.load: complete at once
+    assert sorted(plain["collections"]) == ["001"] and not store.dirty()
+    big = DatasetStore(str(tmp_path / "big"), {}, SENSORS, compact_below=100)  # past the size: journal only
+    add(big)
+    assert json.loads((tmp_path / "big" / "dataset.json").read_text())["collections"] == {}

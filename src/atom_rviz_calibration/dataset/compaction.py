@@ -103,6 +103,20 @@ class Compaction:
             self._disk_sections = snap["sections_bytes"]  # no record since: dataset.json holds the newest
         self.compaction_error = None
 
+    def _compact_if_small(self):
+        """After a save or delete (held: lock): compact at once while the dataset is small (the record
+        is already durable, so a failure here only leaves it to a later compaction)."""
+        if self._bytes >= self.compact_below or not self._compacting.acquire(blocking=False):
+            return  # large, or a compaction is under way (dirty still: another follows)
+        try:
+            self._compact_now()
+        except (DatasetError, OSError) as exc:
+            self.compaction_error = f"cannot compact {self.path} (nothing is lost: the journal keeps it): {exc}"
+            if self._log:
+                self._log(self.compaction_error)
+        finally:
+            self._compacting.release()
+
     # ------------------------------------------------------------------------------ background
     def _start_compactor(self):
         if self.compact_idle is None or self._thread is not None or self._closed:

@@ -55,6 +55,10 @@ class DatasetStore(Compaction):
     compact_idle : float, optional
         Seconds without a save or delete after which a background thread compacts the journal
         into dataset.json. None (default): only :meth:`compact` and :meth:`close` do.
+    compact_below : int, optional
+        While the collections' text is smaller than this (bytes), every save and delete also
+        compacts at once (a few milliseconds), so dataset.json alone is always complete for
+        small datasets. 0 (default): never.
     log : callable, optional
         ``log(message)`` for a background compaction that failed (nothing is lost: the journal stays).
 
@@ -65,7 +69,7 @@ class DatasetStore(Compaction):
     deleting "007" the next key is still max + 1 (kept across restarts too).
     """
 
-    def __init__(self, folder, config_data, sensors, patterns=None, compact_idle=None, log=None):
+    def __init__(self, folder, config_data, sensors, patterns=None, compact_idle=None, log=None, compact_below=0):
         if not isinstance(folder, str) or not folder or "\x00" in folder:
             raise DatasetError(f"dataset folder: expected a path, got {got(folder)}")
         self.folder = os.path.abspath(folder)
@@ -83,7 +87,7 @@ class DatasetStore(Compaction):
         self._wake = threading.Condition(self.lock)
         self._compacting = threading.Lock()
         self._journal = Journal(self.folder)
-        self._texts, self._facts, self._files = {}, {}, {}
+        self._texts, self._facts, self._files, self._bytes = {}, {}, {}, 0
         self._meta, self._other = {}, {}
         self._sections = {"calibration_config": {}, "sensors": {}, "patterns": {}}
         self._load()
@@ -95,6 +99,7 @@ class DatasetStore(Compaction):
         for key in _order(self._texts):
             self._summary.set(key, self._row(key))
         self.compact_idle, self._log, self._thread, self._closed = compact_idle, log, None, False
+        self.compact_below = compact_below
         self._last_change = time.monotonic()
         self.compaction_error = None
         if self._lineage is None and self._texts:  # another program's dataset.json: the store's own from now on
@@ -155,13 +160,14 @@ class DatasetStore(Compaction):
     # ------------------------------------------------------------------------------ memory
     def _put(self, key, text, facts, files):
         self._texts[key], self._facts[key] = text, (facts, files)
+        self._bytes += len(text)
         for name in files:
             self._files[name] = self._files.get(name, 0) + 1
 
     def _pop(self, key):
         if key not in self._texts:
             return []
-        del self._texts[key]
+        self._bytes -= len(self._texts.pop(key))
         _, files = self._facts.pop(key)
         freed = []
         for name in files:
@@ -329,6 +335,7 @@ class DatasetStore(Compaction):
             self._put(key, text, label_facts(collection), side_files_of(collection))
             self._summary.set(key, self._row(key), self._seq)
             self._next += 1
+            self._compact_if_small()
             return key
 
     def _write_side_file(self, key, name, value):
@@ -367,6 +374,7 @@ class DatasetStore(Compaction):
             for name in self._pop(key):
                 _remove(os.path.join(self.folder, name))
             self._summary.remove(key, self._seq)
+            self._compact_if_small()
             return key
 
     def update_sensors(self, sensors):

@@ -289,11 +289,12 @@ class CollectDataNode:
     # ------------------------------------------------------------------------------ store
     def _open_store(self):
         """The dataset store on ``~output``: saves are journalled, compacted into dataset.json after
-        ``~compact_idle`` s without a save (default 5) and when the node shuts down."""
+        ``~compact_idle`` s without a save (default 5), at once while the labels are under 2 MB (tens
+        of collections: dataset.json alone then always holds every one) and when the node shuts down."""
         store = DatasetStore(self.output, self.cfg, self.sensors_section,
                              {n: p.to_json() for n, p in self.patterns.items()},
                              compact_idle=float(rospy.get_param("~compact_idle", 5.0)),
-                             log=lambda m: rospy.logwarn("collect_data: %s", m))
+                             log=lambda m: rospy.logwarn("collect_data: %s", m), compact_below=2 * 2 ** 20)
         rospy.on_shutdown(store.close)
         return store
 
