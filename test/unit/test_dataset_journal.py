@@ -219,3 +219,19 @@ def test_a_small_dataset_is_compacted_at_every_save(tmp_path):
     big = DatasetStore(str(tmp_path / "big"), {}, SENSORS, compact_below=100)  # past the size: journal only
     add(big)
     assert json.loads((tmp_path / "big" / "dataset.json").read_text())["collections"] == {}
+
+
+def test_split_through_a_small_window_matches_the_whole_text(tmp_path, monkeypatch):
+    import io
+    from atom_rviz_calibration.dataset import split
+    write_dataset(str(tmp_path), 4)
+    text = (tmp_path / "dataset.json").read_text()
+    whole = list(split_dataset(text, "f"))
+    monkeypatch.setattr(split, "CHUNK", 7)  # values, keys and numbers cut by every window edge
+    assert list(split_dataset(io.StringIO(text), "f")) == whole
+    broken = text.replace(', "002": ', ',\n  x "002": ')
+    with pytest.raises(DatasetError) as a:
+        list(split_dataset(broken, "f"))
+    with pytest.raises(DatasetError) as b:
+        list(split_dataset(io.StringIO(broken), "f"))
+    assert str(a.value) == str(b.value) and "line 2, column 3" in str(a.value)

@@ -60,14 +60,18 @@ def read_base(path):
         and key at fault.
     """
     try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as exc:
+        f = open(path, encoding="utf-8")
+    except OSError as exc:
         raise DatasetError(f"cannot read dataset {path}: {exc}") from None
+    with f:
+        return _read(f, path)
+
+
+def _read(f, path):
     meta, sections, other, items, later = {}, {}, {}, [], []
     claimed, crc, errors, seen_collections = None, 0, [], False
     try:
-        for event in split_dataset(text, path):
+        for event in split_dataset(f, path):
             if event[0] == "collections":
                 seen_collections = True
                 continue
@@ -98,7 +102,8 @@ def read_base(path):
     except DatasetError as exc:
         bak = f"; the previous version is in {path}.bak" if os.path.exists(path + ".bak") else ""
         raise DatasetError(f"{exc}{bak}") from None
-    del text
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"cannot read dataset {path}: {exc}") from None
     head = {"_metadata": meta, **sections}
     if seen_collections:
         head["collections"] = {}
