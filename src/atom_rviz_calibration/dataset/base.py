@@ -24,7 +24,9 @@ SECTIONS = ("calibration_config", "sensors", "patterns")
 def side_files(collection):
     """The ``data_file`` names of a collection."""
     data = collection.get("data") if isinstance(collection, dict) else None
-    return [e["data_file"] for e in (data or {}).values() if isinstance(e, dict) and isinstance(e.get("data_file"), str)]
+    if not isinstance(data, dict):
+        return []
+    return [e["data_file"] for e in data.values() if isinstance(e, dict) and isinstance(e.get("data_file"), str)]
 
 
 def _errors(key, value, sensors):

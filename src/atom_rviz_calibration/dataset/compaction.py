@@ -66,6 +66,10 @@ class Compaction:
                 self._switch(snapshot)
             return self.path
 
+    def save(self):
+        """Write dataset.json now when it lacks anything (see :meth:`compact`); its path."""
+        return self.compact()
+
     def _compact_now(self):
         """Compact with ``store.lock`` held throughout."""
         snapshot = self._snapshot()

@@ -235,9 +235,8 @@ class DatasetStore(Compaction):
         with self.lock:
             meta = {**self._meta, "collections_count": len(self._texts), "dataset_file": self.path}
             meta.pop("journal", None)
-            chunks = list(self._chunks(meta, dict(self._sections), [(k, self._texts[k]) for k in self.keys()],
-                                       self._other))
-        return b"".join(chunks).decode("utf-8")
+            chunks = self._chunks(meta, dict(self._sections), [(k, self._texts[k]) for k in self.keys()], self._other)
+            return "".join(c.decode("utf-8") for c in chunks)  # one text, never a second copy in bytes
 
     @property
     def dataset(self):
