@@ -20,7 +20,8 @@ from .base import SECTIONS, read_base, side_files as side_files_of
 from .compaction import Compaction
 from .check import check_collection
 from .file import MAX_DEPTH, too_deep
-from .files import check_side_file_name, write_image, write_pcd
+from .files import check_side_file_name
+from .prepare import prepare_collection, write_side_file
 from .journal import Journal, base_journal, pending, read_bytes, read_journal
 from .sections import got
 from .selection import describe_keys
@@ -28,7 +29,6 @@ from .summary import Summary, label_facts, row_from_facts
 
 __all__ = ["DatasetStore"]
 
-KEY_PLACEHOLDER = "{key}"
 
 
 def _order(keys):
@@ -250,30 +250,6 @@ class DatasetStore(Compaction):
             return len(self._texts)
 
     # ------------------------------------------------------------------------------ writing
-    def _prepare(self, key, data, labels, transforms, joints, side_files):
-        """The collection as plain JSON data with ``{key}`` substituted, and its side files."""
-        for what, value, kind in (("data", data, "{sensor: message}"), ("labels", labels, "{pattern: {sensor: label}}"),
-                                  ("transforms", transforms, "{'parent-child': {trans, quat}}"),
-                                  ("joints", joints or {}, "{joint: {position}}"),
-                                  ("side_files", side_files or {}, "{file name: array}")):
-            if not isinstance(value, dict):
-                raise DatasetError(f"collection '{key}': {what}: expected {kind}, got {got(value)}")
-        data = {s: _finite_scan(e) for s, e in data.items()}
-        try:
-            collection = json.loads(ds.dumps({"data": data, "labels": labels,
-                                              "transforms": transforms, "joints": joints or {}}))
-        except DatasetError as exc:  # NaN or a non-JSON value, named by key
-            raise DatasetError(f"collection '{key}': {exc}") from None
-        deep = too_deep(collection)
-        if deep:
-            raise DatasetError(f"collection '{key}': {deep} is nested more than {MAX_DEPTH} levels deep")
-        for entry in collection["data"].values():
-            if isinstance(entry, dict) and isinstance(entry.get("data_file"), str):
-                entry["data_file"] = entry["data_file"].replace(KEY_PLACEHOLDER, key)
-        files = {str(name).replace(KEY_PLACEHOLDER, key): value
-                 for name, value in (side_files or {}).items()}
-        return collection, files
-
     def add_collection(self, data, labels, transforms, joints=None, side_files=None):
         """Add one collection: side files first, then one journal record (fsync'ed) before it returns.
 
@@ -306,7 +282,7 @@ class DatasetStore(Compaction):
         """
         with self.lock:
             key = ds.collection_key(self._next)
-            collection, files = self._prepare(key, data, labels, transforms, joints, side_files)
+            collection, files = prepare_collection(key, data, labels, transforms, joints, side_files)
             errors = check_collection(key, collection, self._sections["sensors"])
             if errors:
                 raise DatasetError("\n".join(errors))
@@ -325,7 +301,7 @@ class DatasetStore(Compaction):
             try:
                 for name, value in files.items():
                     written.append(os.path.join(self.folder, name))
-                    self._write_side_file(key, name, value)
+                    write_side_file(self.folder, key, name, value)
                 self._append(b'"op": "add", "key": "%s"' % key.encode(), b', "collection": ' + text)
             except BaseException:
                 for path in written:
@@ -336,16 +312,6 @@ class DatasetStore(Compaction):
             self._next += 1
             self._compact_if_small()
             return key
-
-    def _write_side_file(self, key, name, value):
-        lower = name.lower()
-        if isinstance(value, np.ndarray) and lower.endswith((".png", ".tiff", ".tif")):
-            write_image(self.folder, name, value)
-        elif isinstance(value, dict) and lower.endswith(".pcd"):
-            write_pcd(os.path.join(self.folder, name), value)
-        else:
-            raise DatasetError(f"collection '{key}': side file '{name}': expected an image array "
-                               f"for .png/.tiff or a dict of arrays for .pcd, got {type(value).__name__}")
 
     def delete_collection(self, key):
         """Delete a collection (one journal record), then its side files no other collection names.
@@ -406,22 +372,6 @@ class DatasetStore(Compaction):
         else:
             self._journal.start(self._lineage, self._seq)
         self._journal_ok = True
-
-
-def _finite_scan(entry):
-    """JSON has no NaN/inf: non-finite LaserScan ``ranges``/``intensities`` are stored as 0.0,
-    which is below any ``range_min`` and so reads back as "no return" (the pre-REP-117 convention)."""
-    if not isinstance(entry, dict) or not any(f in entry for f in ("ranges", "intensities")):
-        return entry
-    entry = dict(entry)
-    for field in ("ranges", "intensities"):
-        if field in entry:
-            try:
-                values = np.asarray(entry[field], dtype=float)
-            except (TypeError, ValueError):
-                continue  # left as is: dumps/check name the bad value
-            entry[field] = np.where(np.isfinite(values), values, 0.0).tolist()
-    return entry
 
 
 def _remove(path):
