@@ -16,9 +16,10 @@ add_service_files(FILES
   SaveCollection.srv
   DeleteCollection.srv
   GetDataset.srv
+  ShowCollection.srv
   GetSummary.srv)
-add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg)
-generate_messages(DEPENDENCIES std_msgs)
+add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg SensorPoses.msg Coverage.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy roscpp std_msgs std_srvs visualization_msgs)
 

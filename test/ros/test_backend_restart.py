@@ -74,7 +74,7 @@ class TestRestart(unittest.TestCase):
                 self.assertTrue(set(acked) <= set(d["collections"]), (acked, sorted(d["collections"])))
                 acked = sorted(d["collections"])
                 node = start_node(config, out)  # restart on the same folder
-                rospy.wait_for_service(f"/{NODE}/save_collection", timeout=60)
+                rospy.wait_for_service(f"/{NODE}/get_summary", timeout=60)  # the last service it offers
                 save = rospy.ServiceProxy(f"/{NODE}/save_collection", SaveCollection)
                 get = rospy.ServiceProxy(f"/{NODE}/get_dataset", GetDataset)
                 self.assertEqual(sorted(json.loads(get().dataset_json)["collections"]), acked)
@@ -98,7 +98,7 @@ class TestRestart(unittest.TestCase):
         bulk_dataset(out, 1000)
         node = start_node(config, out)
         try:
-            rospy.wait_for_service(f"/{NODE}/save_collection", timeout=90)
+            rospy.wait_for_service(f"/{NODE}/get_summary", timeout=90)
             save = rospy.ServiceProxy(f"/{NODE}/save_collection", SaveCollection)
             summary = rospy.ServiceProxy(f"/{NODE}/get_summary", GetSummary)
             first = summary(0)

@@ -235,3 +235,16 @@ def test_split_through_a_small_window_matches_the_whole_text(tmp_path, monkeypat
     with pytest.raises(DatasetError) as b:
         list(split_dataset(io.StringIO(broken), "f"))
     assert str(a.value) == str(b.value) and "line 2, column 3" in str(a.value)
+
+
+def test_view_parses_only_the_asked_collections_and_config_updates_are_saved(tmp_path):
+    store = DatasetStore(str(tmp_path), {"world_link": "world"}, SENSORS)
+    add(store)
+    add(store, seed=1)
+    v = store.view(["001"])
+    assert v["collections"]["000"] == {} and v["collections"]["001"]["data"]["cam"]["data_file"] == "cam_001.png"
+    assert v["sensors"] == json.loads(json.dumps(SENSORS))
+    store.update_config({"world_link": "base"})
+    add(store, seed=2)
+    store.close(compact=False)
+    assert load_dataset(str(tmp_path))["calibration_config"] == {"world_link": "base"}

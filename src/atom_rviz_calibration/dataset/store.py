@@ -348,6 +348,21 @@ class DatasetStore(Compaction):
         with self.lock:
             self._sections["sensors"] = {**self._sections["sensors"], **json.loads(ds.dumps(sensors))}
 
+    def update_config(self, config_data):
+        """Replace ``calibration_config`` (a config reloaded at run time); written with the next save or
+        compaction."""
+        with self.lock:
+            self._sections["calibration_config"] = json.loads(ds.dumps(config_data))
+
+    def view(self, keys):
+        """The dataset with only ``keys``' collections parsed; every other key maps to ``{}`` (a fast
+        look at one collection of a large dataset; unknown keys are left out)."""
+        with self.lock:
+            out = json.loads(ds.dumps({**self._sections, **self._other, "_metadata": self._meta}))
+            out["collections"] = {k: json.loads(self._texts[k].decode("utf-8")) if k in keys else {}
+                                  for k in _order(self._texts)}
+            return out
+
     def _append(self, head, body=b""):
         """Journal one record (``seq`` and, when changed, the sections added here); fsync'ed on return."""
         self._ensure_journal()

@@ -7,15 +7,17 @@ and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,get_summary,set_auto_save}``, publishes
 ``/collect_data/revision`` (Int64, latched: one more per save or delete) and serves the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
+(``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
+:mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
 ``~auto_save`` (bool), ``~still_time`` (s, 2.0: still period before an auto save),
 ``~still_window`` (s, 0.5), ``~still_px`` (px, 1.0), ``~still_m`` (m, 0.01), ``~tf_timeout``
 (s, 0.5), ``~sync_wait`` (s, 2.0: how long a save waits for its messages' labels),
-``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``~compact_idle`` (s, 5.0: idle time before the
-dataset's journal is compacted into dataset.json), ``robot_description`` (when the config's
+``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``~compact_idle`` (s, 5.0; see .store_services),
+``robot_description`` (when the config's
 description file cannot be read).
 """
 import collections
@@ -31,22 +33,24 @@ import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
 from std_msgs.msg import Header, Int64
-from std_srvs.srv import SetBool, SetBoolResponse
+from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 from atom_rviz_calibration.msg import CollectReadiness
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
-                                       GetDatasetResponse, GetSummary, GetSummaryResponse, SaveCollection,
-                                       SaveCollectionResponse)
+                                       GetDatasetResponse, GetSummary, SaveCollection, SaveCollectionResponse)
 
 from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
-from ..dataset import DatasetStore, sensor_entry
+from ..config.reload import COLLECT_DATA_LIVE, reload_answer
+from ..dataset import sensor_entry
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
+from .collection_view import CollectionView
 from .node_main import load_node_config, path_param, run_node
+from .store_services import describe_cameras, open_store, summary_response
 
 
 def observation(sensor, modality, msg, camera_info=None):
@@ -127,6 +131,7 @@ class CollectDataNode:
     def __init__(self):
         self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
+        self.robot = robot
         world = self.cfg["world_link"]
         sensors = self.cfg["sensors"]
         self.output = path_param("~output", os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
@@ -138,7 +143,7 @@ class CollectDataNode:
         self.sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"],
                                                 c["topic_name"], chains[s]) for s, c in sensors.items()}
         self.camera_info, self.camera_info_known = {}, set()
-        store = self._open_store()
+        store = open_store(self.output, self.cfg, self.sensors_section, self.patterns)
         max_d = self.cfg.get("max_duration_between_msgs")
         param = lambda name, default: float(rospy.get_param("~" + name, default))  # noqa: E731
         tol = col.Tolerances(param("still_px", col.STILL_PX), param("still_m", col.STILL_M),
@@ -172,9 +177,11 @@ class CollectDataNode:
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
                          rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save),
-                         rospy.Service("~get_summary", GetSummary, self.on_summary)]
+                         rospy.Service("~reload_config", Trigger, self.on_reload),
+                         rospy.Service("~get_summary", GetSummary, lambda r: summary_response(self.collector.store, r))]
         self.revision_pub = rospy.Publisher("~revision", Int64, queue_size=1, latch=True)
         self.publish_revision()
+        self.view = CollectionView(self)
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
                       "= %s s; still: %g px / %g m per frame over %g s; auto_save %s", len(sensors), ", ".join(sensors),
@@ -286,37 +293,9 @@ class CollectDataNode:
             pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(idxs))])
         self.pubs[s].publish(rc.numpy_to_cloud(pts, header, {"label": kind}))
 
-    # ------------------------------------------------------------------------------ store
-    def _open_store(self):
-        """The dataset store on ``~output``: saves are journalled, compacted into dataset.json after
-        ``~compact_idle`` s without a save (default 5), at once while the labels are under 2 MB (tens
-        of collections: dataset.json alone then always holds every one) and when the node shuts down."""
-        store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                             {n: p.to_json() for n, p in self.patterns.items()},
-                             compact_idle=float(rospy.get_param("~compact_idle", 5.0)),
-                             log=lambda m: rospy.logwarn("collect_data: %s", m), compact_below=2 * 2 ** 20)
-        rospy.on_shutdown(store.close)
-        return store
-
-    def _refresh_store(self):
-        """Describe camera intrinsics in the dataset once they become known (written with the next save)."""
-        new = {s for s in self.camera_info if s not in self.camera_info_known}
-        if not new:
-            return
-        for s in new:
-            self.sensors_section[s]["camera_info"] = rc.camera_info_to_dict(self.camera_info[s])
-            self.camera_info_known.add(s)
-        self.collector.store.update_sensors({s: self.sensors_section[s] for s in new})
-
     def publish_revision(self):
         """``/collect_data/revision`` (latched): the store's revision, after each save or delete."""
         self.revision_pub.publish(Int64(data=self.collector.store.revision))
-
-    def on_summary(self, req):
-        """GetSummary: the Collect Data tree's rows from memory (all, or those changed since a revision)."""
-        answer = self.collector.store.summary(req.since_revision)
-        return GetSummaryResponse(success=True, message=f"{answer['n_collections']} collections, revision "
-                                  f"{answer['revision']}", **answer)
 
     # ------------------------------------------------------------------------------ services
     def _missing_info(self):
@@ -325,11 +304,12 @@ class CollectDataNode:
 
     def save(self):
         with self.collector.lock:
-            self._refresh_store()
+            describe_cameras(self.collector.store, self.camera_info, self.camera_info_known, self.sensors_section)
         ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
             self.publish_revision()
+            self.view.changed()
         return ok, message
 
     def on_save(self, req):
@@ -344,11 +324,34 @@ class CollectDataNode:
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
             self.publish_revision()
+            self.view.changed()
         return DeleteCollectionResponse(success=ok, message=message)
 
     def on_get(self, req):
         with self.collector.lock:
             return GetDatasetResponse(success=True, dataset_json=self.collector.store.to_json())
+
+    def on_reload(self, req):
+        """Re-read the saved config: apply what can change live (max_duration_between_msgs,
+        throttle), else say which keys need a restart."""
+        try:
+            new = load_node_config(rospy.get_param("~config"))
+        except AtomError as exc:
+            return TriggerResponse(False, "collect_data: the saved config cannot be used: "
+                                          + str(exc).replace("\n", "; "))
+        ok, message, applied = reload_answer("collect_data", self.cfg, new, live=COLLECT_DATA_LIVE)
+        if ok and applied:
+            with self.collector.lock:
+                self.collector.max_duration = new.get("max_duration_between_msgs")
+                for s, w in self.workers.items():
+                    t = new["sensors"][s].get("throttle")
+                    w.period = 1.0 / float(t) if t else 0.0
+                self.cfg = new
+                self.collector.store.update_config(self.cfg)  # the one store of the folder (its journal)
+        elif ok:
+            self.cfg = new
+        (rospy.loginfo if ok else rospy.logwarn)("%s", message)
+        return TriggerResponse(ok, message)
 
     def on_set_auto_save(self, req):
         self.auto_save = bool(req.data)
