@@ -89,17 +89,19 @@ class Summary:
 
     def __init__(self, first=0):
         self.first = first
-        self._rows = {}
+        self._rows, self._full = {}, None  # _full: the JSON list of every row, until the next change
         self._log_seq, self._log_key = [], []
 
     def set(self, key, row, revision=None):
         """Add or replace ``key``'s row (a dict); ``revision`` logs it as a change."""
         self._rows[key] = json.dumps(row, separators=(",", ":"))
+        self._full = None
         if revision is not None:
             self._log(key, revision)
 
     def remove(self, key, revision=None):
         self._rows.pop(key, None)
+        self._full = None
         if revision is not None:
             self._log(key, revision)
 
@@ -126,7 +128,10 @@ class Summary:
         """
         full = since <= 0 or since < self.first or since > revision
         if full:
-            keys, removed = order(self._rows), []
+            if self._full is None:
+                self._full = "[" + ",".join(self._rows[k] for k in order(self._rows)) + "]"
+            return {"revision": revision, "n_collections": len(self._rows), "full": True,
+                    "rows_json": self._full, "removed": []}
         else:
             changed = set(self._log_key[bisect.bisect_right(self._log_seq, since):])
             keys = order(k for k in changed if k in self._rows)
