@@ -16,6 +16,7 @@ import uuid
 from ..errors import DatasetError
 from . import file as ds
 from .journal import collection_crc
+from .store_atom import complete_sections, with_guesses
 
 __all__ = ["Compaction"]
 
@@ -70,6 +71,26 @@ class Compaction:
         """Write dataset.json now when it lacks anything (see :meth:`compact`); its path."""
         return self.compact()
 
+    def _chunks(self, meta, sections, items, other):
+        """dataset.json's text in pieces (bytes): the sections, then each collection's own text."""
+        yield b'{"_metadata": ' + ds.dumps(meta).encode("utf-8")
+        for name in ("calibration_config", "sensors"):
+            yield b', "%s": %s' % (name.encode(), ds.dumps(sections[name]).encode("utf-8"))
+        yield b', "collections": {'
+        for i, (key, text) in enumerate(items):
+            yield b'%s"%s": ' % (b", " if i else b"", key.encode("ascii"))
+            yield text
+        yield b'}, "patterns": ' + ds.dumps(sections["patterns"]).encode("utf-8")
+        for name, value in other.items():
+            yield b", " + ds.dumps({name: value}).encode("utf-8")[1:-1]
+        yield b"}"
+
+    def _complete_sections(self, meta):
+        """``(meta, sections, other)`` as written: the ATOM keys completed, the pattern guesses put back."""
+        meta, sections, other = complete_sections(meta, dict(self._sections), self._other)
+        sections["patterns"] = with_guesses(sections["patterns"], self._guesses, self.keys())
+        return meta, sections, other
+
     def _compact_now(self):
         """Compact with ``store.lock`` held throughout."""
         snapshot = self._snapshot()
@@ -83,9 +104,9 @@ class Compaction:
         meta = dict(self._meta)
         meta.update(version=ds.DATASET_VERSION, generator="atom_rviz_calibration", user=_user(),
                     date=datetime.datetime.now().isoformat(timespec="seconds"), collections_count=len(items))
+        meta, sections, other = self._complete_sections(meta)
         return {"lineage": lineage, "seq": self._seq, "next": self._next, "items": items, "meta": meta,
-                "sections": dict(self._sections), "sections_bytes": self._sections_bytes(),
-                "other": dict(self._other), "end": self._journal.size() if self._journal.open else None,
+                "sections": sections, "sections_bytes": self._sections_bytes(), "other": other, "end": self._journal.size() if self._journal.open else None,
                 "sections_writes": self._disk_sections}
 
     def _write(self, snap):

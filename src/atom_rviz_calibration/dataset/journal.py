@@ -158,13 +158,22 @@ def apply(dataset, records, path, check=None):
     for record in records:
         sections = record.get("sections")
         if isinstance(sections, dict):
+            old = dataset.get("patterns")
             for name in ("sensors", "calibration_config", "patterns"):
                 if isinstance(sections.get(name), dict):
                     dataset[name] = sections[name]
+            _keep_guesses(dataset, old)
+        for entry in (dataset.get("patterns") or {}).values():  # a pattern's guess of each collection
+            if isinstance(entry, dict) and isinstance(entry.get("transforms_initial"), dict):
+                entry["transforms_initial"].pop(record["key"], None)
         if record["op"] == "delete":
             collections.pop(record["key"], None)
             added.discard(record["key"])
             continue
+        for name, guess in (record.get("guesses") or {}).items():
+            entry = (dataset.get("patterns") or {}).get(name)
+            if isinstance(entry, dict):
+                entry.setdefault("transforms_initial", {})[record["key"]] = guess
         if check is not None:
             errors = check(record["key"], record["collection"], dataset.get("sensors", {}))
             if errors:
@@ -172,6 +181,14 @@ def apply(dataset, records, path, check=None):
         collections[record["key"]] = record["collection"]
         added.add(record["key"])
     return added
+
+
+def _keep_guesses(dataset, old_patterns):
+    """A journalled ``patterns`` section has no ``transforms_initial``: keep the ones read so far."""
+    for name, entry in (dataset.get("patterns") or {}).items():
+        before = (old_patterns or {}).get(name) if isinstance(old_patterns, dict) else None
+        if isinstance(entry, dict) and isinstance(before, dict) and "transforms_initial" in before:
+            dataset["patterns"][name] = dict(entry, transforms_initial=before["transforms_initial"])
 
 
 def read_bytes(path):

@@ -18,6 +18,7 @@ from ..errors import DatasetError
 from . import file as ds
 from .base import SECTIONS, read_base, side_files as side_files_of
 from .compaction import Compaction
+from .store_atom import complete_collection, split_guesses
 from .check import check_collection
 from .file import MAX_DEPTH, too_deep
 from .files import check_side_file_name
@@ -87,14 +88,14 @@ class DatasetStore(Compaction):
         self._wake = threading.Condition(self.lock)
         self._compacting = threading.Lock()
         self._journal = Journal(self.folder)
-        self._texts, self._facts, self._files, self._bytes = {}, {}, {}, 0
+        self._texts, self._facts, self._files, self._bytes, self._guesses = {}, {}, {}, 0, {}
         self._meta, self._other = {}, {}
         self._sections = {"calibration_config": {}, "sensors": {}, "patterns": {}}
         self._load()
         self._sections["sensors"] = {**self._sections["sensors"], **json.loads(ds.dumps(sensors))}
         self._sections["calibration_config"] = json.loads(ds.dumps(config_data))
         if patterns is not None:
-            self._sections["patterns"] = json.loads(ds.dumps(patterns))
+            self._sections["patterns"] = split_guesses(json.loads(ds.dumps(patterns)), {})
         self._summary = Summary(self._seq)
         for key in _order(self._texts):
             self._summary.set(key, self._row(key))
@@ -120,6 +121,7 @@ class DatasetStore(Compaction):
             base = read_base(self.path)
             self._meta, self._other = base["_metadata"], base["other"]
             self._sections.update(base["sections"])
+            self._sections["patterns"] = split_guesses(self._sections.get("patterns"), self._guesses)
             for key, text, facts, files in base["collections"]:
                 self._put(key, text, facts, files)
         elif journal:
@@ -142,10 +144,15 @@ class DatasetStore(Compaction):
         key = record["key"]
         if isinstance(record.get("sections"), dict):
             self._sections.update({n: v for n, v in record["sections"].items() if n in SECTIONS and isinstance(v, dict)})
+            self._sections["patterns"] = split_guesses(self._sections["patterns"], self._guesses)
             self._disk_sections = self._sections_bytes()
+        for per in self._guesses.values():
+            per.pop(key, None)
         if record["op"] == "delete":
             self._pop(key)
         else:
+            for name, guess in (record.get("guesses") or {}).items():
+                self._guesses.setdefault(name, {})[key] = guess
             collection = record["collection"]
             errors = check_collection(key, collection, self._sections["sensors"])
             deep = too_deep(collection, MAX_DEPTH - 2)
@@ -212,20 +219,6 @@ class DatasetStore(Compaction):
         with self.lock:
             return self._summary.answer(int(since_revision), self._seq, _order)
 
-    def _chunks(self, meta, sections, items, other):
-        """dataset.json's text in pieces (bytes): the sections, then each collection's own text."""
-        yield b'{"_metadata": ' + ds.dumps(meta).encode("utf-8")
-        for name in ("calibration_config", "sensors"):
-            yield b', "%s": %s' % (name.encode(), ds.dumps(sections[name]).encode("utf-8"))
-        yield b', "collections": {'
-        for i, (key, text) in enumerate(items):
-            yield b'%s"%s": ' % (b", " if i else b"", key.encode("ascii"))
-            yield text
-        yield b'}, "patterns": ' + ds.dumps(sections["patterns"]).encode("utf-8")
-        for name, value in other.items():
-            yield b", " + ds.dumps({name: value}).encode("utf-8")[1:-1]
-        yield b"}"
-
     def to_json(self):
         """The whole dataset as JSON text (what GetDataset returns).
 
@@ -235,7 +228,8 @@ class DatasetStore(Compaction):
         with self.lock:
             meta = {**self._meta, "collections_count": len(self._texts), "dataset_file": self.path}
             meta.pop("journal", None)
-            chunks = self._chunks(meta, dict(self._sections), [(k, self._texts[k]) for k in self.keys()], self._other)
+            meta, sections, other = self._complete_sections(meta)
+            chunks = self._chunks(meta, sections, [(k, self._texts[k]) for k in self.keys()], other)
             return "".join(c.decode("utf-8") for c in chunks)  # one text, never a second copy in bytes
 
     @property
@@ -296,18 +290,22 @@ class DatasetStore(Compaction):
                 if name and name not in files and not os.path.isfile(os.path.join(self.folder, name)):
                     raise DatasetError(f"collection '{key}': data.{sensor}.data_file '{name}' is "
                                        "neither in side_files nor in the dataset folder")
+            guesses = complete_collection(self._sections, key, collection)  # ATOM's keys (atom_keys.py)
             text = ds.dumps(collection).encode("utf-8")
             written = []
             try:
                 for name, value in files.items():
                     written.append(os.path.join(self.folder, name))
                     write_side_file(self.folder, key, name, value)
-                self._append(b'"op": "add", "key": "%s"' % key.encode(), b', "collection": ' + text)
+                self._append(b'"op": "add", "key": "%s", "guesses": %s' % (key.encode(), ds.dumps(guesses).encode()),
+                             b', "collection": ' + text)
             except BaseException:
                 for path in written:
                     _remove(path)
                 raise
             self._put(key, text, label_facts(collection), side_files_of(collection))
+            for name, guess in guesses.items():
+                self._guesses.setdefault(name, {})[key] = guess
             self._summary.set(key, self._row(key), self._seq)
             self._next += 1
             self._compact_if_small()
@@ -338,6 +336,8 @@ class DatasetStore(Compaction):
             self._append(b'"op": "delete", "key": "%s"' % key.encode())
             for name in self._pop(key):
                 _remove(os.path.join(self.folder, name))
+            for per in self._guesses.values():
+                per.pop(key, None)
             self._summary.remove(key, self._seq)
             self._compact_if_small()
             return key

@@ -7,9 +7,9 @@ and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 
 and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
 ``/collect_data/{save_collection,delete_collection,get_dataset,get_summary,set_auto_save}``, publishes
 ``/collect_data/revision`` (Int64, latched: one more per save or delete) and serves the interactive
-marker server ``data_labeler`` (one seed marker per LiDAR, in its data frame). The saved data's views
-(``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``) are in
-:mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
+marker server ``data_labeler`` (one seed marker per LiDAR and depth camera, in its data frame). The
+saved data's views (``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``)
+are in :mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
 the wall clock, so a stopped bag (use_sim_time) never hangs a call.
 
 Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_dataset``),
@@ -45,6 +45,7 @@ from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..config.reload import COLLECT_DATA_LIVE, reload_answer
 from ..dataset import sensor_entry
+from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
@@ -273,6 +274,8 @@ class CollectDataNode:
         header = Header(frame_id=h.get("frame_id", ""))
         header.stamp = rospy.Time.from_sec(item.stamp)
         if modality in IMAGE_MODALITIES:
+            if modality == "depth":  # seeded like a LiDAR: its marker follows the board
+                self._follow_seed(s)
             if self.pubs[s].get_num_connections() and modality == "rgb":
                 img = draw_detection(item.obs.payload["image"], label, self.patterns[name],
                                      item.extra.get("reasons", {}).get(name, ""))
@@ -320,7 +323,8 @@ class CollectDataNode:
         return SaveCollectionResponse(success=ok, message=message)
 
     def on_delete(self, req):
-        ok, message = self.collector.delete(req.collection_name)
+        key, why = resolve_collection_name(req.collection_name, self.collector.store.keys())
+        ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
             self.publish_revision()
