@@ -60,7 +60,7 @@ class TestRestart(unittest.TestCase):
             self.assertTrue(r.success, r.message)
             acked.append(r.message.split()[2])
             for _ in range(3):
-                r = save()
+                r = wait_saved(save)  # (a loaded machine may refuse one: messages too far apart)
                 self.assertTrue(r.success, r.message)
                 acked.append(r.message.split()[2])
             # kill it while saves are being made, at several points into a save

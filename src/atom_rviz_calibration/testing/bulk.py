@@ -1,7 +1,7 @@
 """Large demo-like datasets, fast: thousands of collections for the store's scale tests and benchmarks.
 
-Each collection is one of a few demo collections (``demo.maker.collection`` with ``perfect`` labels:
-two cameras, a 3D LiDAR, a 2D LiDAR, about 31 kB of dataset.json each, as collect_data writes them)
+Each collection is one of a few demo collections (``demo.maker.collection`` with ``perfect`` labels of
+the demo's two cameras, 3D LiDAR and 2D LiDAR: about 31 kB of dataset.json each, as collect_data writes them)
 repeated under its own key, stamp and side file names. Side files are real but small (an 8 x 8 PNG
 per camera; the LiDAR's board cloud as a binary PCD), written without fsync: this is test data.
 Pure Python; never imports rospy.
@@ -19,6 +19,7 @@ __all__ = ["bulk_dataset", "demo_parts"]
 
 _KEY, _SECS = "@KEY@", 987654321  # placeholders in a template collection's JSON text
 CAMERAS = ("hand_camera", "world_camera")
+BULK_SENSORS = CAMERAS + ("lidar3d", "lidar2d")  # the demo's first four: ~31 kB of labels per collection
 
 
 def demo_parts(templates=30, seed=0):
@@ -41,7 +42,7 @@ def demo_parts(templates=30, seed=0):
     stops = scenario(templates, seed, sim.pattern)
     parts, clouds = [], []
     for i, stop in enumerate(stops):
-        entry, cl = maker.collection(sim, i, stop, seed, labels="perfect")
+        entry, cl = maker.collection(sim, i, stop, seed, labels="perfect", sensors=BULK_SENSORS)
         for s in CAMERAS:
             entry["data"][s]["data_file"] = f"{s}_{{key}}.png"
         entry["data"]["lidar3d"]["data_file"] = "lidar3d_{key}.pcd"
@@ -49,7 +50,8 @@ def demo_parts(templates=30, seed=0):
         fields.pop("file")
         parts.append((entry["data"], entry["labels"], entry["transforms"], entry["joints"]))
         clouds.append(fields)
-    return {"sensors": maker._sensors_entry(sim, cfg), "calibration_config": cfg,
+    sensors = {s: e for s, e in maker._sensors_entry(sim, cfg).items() if s in BULK_SENSORS}
+    return {"sensors": sensors, "calibration_config": cfg,
             "patterns": {"pattern_1": sim.pattern.to_json()}, "collections": parts, "clouds": clouds}
 
 
