@@ -223,6 +223,7 @@ BIG_WRITER = textwrap.dedent("""
         print("saved", key, flush=True)
         i += 1
         if i % 3 == 0:
+            print("deleting", key, flush=True)  # from here until "deleted" either outcome is right
             store.delete_collection(key)
             print("deleted", key, flush=True)
 """)
@@ -245,13 +246,18 @@ def _kill_rounds(folder, script, args, rounds, rng, delays=(0.3, 1.5)):
         time.sleep(rng.uniform(*delays))
         proc.send_signal(signal.SIGKILL)
         out, _ = proc.communicate(timeout=30)
+        in_flight = set()
         for line in out.splitlines():
             words = line.split()
-            if words[:1] == ["deleted"]:
+            if words[:1] == ["deleting"]:
+                in_flight.add(words[1])
+            elif words[:1] == ["deleted"]:
                 deleted.add(words[1])
                 saved.discard(words[1])
+                in_flight.discard(words[1])
             elif words:
                 saved.add(words[-1])
+        saved -= in_flight  # killed during its delete: kept or deleted are both right
         if not saved and not os.path.exists(os.path.join(folder, "dataset.json")):
             continue  # killed before its first save: nothing to lose yet
         on_disk = set(load_dataset(folder, check_files=True)["collections"])

@@ -19,7 +19,7 @@ __all__ = ["bulk_dataset", "demo_parts"]
 
 _KEY, _SECS = "@KEY@", 987654321  # placeholders in a template collection's JSON text
 CAMERAS = ("hand_camera", "world_camera")
-BULK_SENSORS = CAMERAS + ("lidar3d", "lidar2d")  # the demo's first four: ~31 kB of labels per collection
+N_SENSORS = 4  # the demo's first four sensors (two cameras, the 3D and the 2D LiDAR): ~31 kB per collection
 
 
 def demo_parts(templates=30, seed=0):
@@ -36,13 +36,14 @@ def demo_parts(templates=30, seed=0):
     from ..demo import maker
     from ..demo.config import demo_config
     from ..demo.scenario import scenario
-    from ..demo.sim import DemoSim
+    from ..demo.sim import SENSORS, DemoSim
+    bulk_sensors = SENSORS[:N_SENSORS]
     sim = DemoSim(seed)
     cfg = demo_config()
     stops = scenario(templates, seed, sim.pattern)
     parts, clouds = [], []
     for i, stop in enumerate(stops):
-        entry, cl = maker.collection(sim, i, stop, seed, labels="perfect", sensors=BULK_SENSORS)
+        entry, cl = maker.collection(sim, i, stop, seed, labels="perfect", sensors=bulk_sensors)
         for s in CAMERAS:
             entry["data"][s]["data_file"] = f"{s}_{{key}}.png"
         entry["data"]["lidar3d"]["data_file"] = "lidar3d_{key}.pcd"
@@ -50,7 +51,7 @@ def demo_parts(templates=30, seed=0):
         fields.pop("file")
         parts.append((entry["data"], entry["labels"], entry["transforms"], entry["joints"]))
         clouds.append(fields)
-    sensors = {s: e for s, e in maker._sensors_entry(sim, cfg).items() if s in BULK_SENSORS}
+    sensors = {s: e for s, e in maker._sensors_entry(sim, cfg).items() if s in bulk_sensors}
     return {"sensors": sensors, "calibration_config": cfg,
             "patterns": {"pattern_1": sim.pattern.to_json()}, "collections": parts, "clouds": clouds}
 
