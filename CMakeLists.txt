@@ -16,7 +16,8 @@ add_service_files(FILES
   SaveCollection.srv
   DeleteCollection.srv
   GetDataset.srv
-  ShowCollection.srv)
+  ShowCollection.srv
+  GetSummary.srv)
 add_message_files(FILES OptimizationProgress.msg CollectReadiness.msg SensorPoses.msg Coverage.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 

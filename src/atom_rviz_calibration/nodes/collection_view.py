@@ -32,6 +32,7 @@ from ..collect import coverage as cov
 from ..collect import selected as sel
 from ..config import LIDAR_MODALITIES
 from ..dataset import load_sensor_data
+from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import transform_points
 from . import ros_conversions as rc
@@ -42,14 +43,7 @@ AXES_COLOURS = ((1.0, 0.1, 0.1), (0.1, 0.9, 0.1), (0.2, 0.4, 1.0))
 
 def resolve_key(name, keys):
     """The collection key ``name`` means (``"5"`` → ``"005"``), or None."""
-    name = (name or "").strip()
-    if name in keys:
-        return name
-    if name.isdigit():
-        matches = [k for k in keys if k.isdigit() and int(k) == int(name)]
-        if len(matches) == 1:
-            return matches[0]
-    return None
+    return resolve_collection_name(name, keys)[0]
 
 
 def _line_marker(ns, mid, frame, segments, colours, width=0.01):
@@ -123,18 +117,14 @@ class CollectionView:
             return self.pubs[topic]
 
     def _snapshot(self, key=None):
-        """``(dataset copy, folder)``; with ``key`` only that collection is copied (and the keys kept),
-        so a show stays fast in a large dataset."""
+        """``(dataset copy, folder)``; with ``key`` only that collection is parsed (the other keys map
+        to ``{}``), so a show stays fast in a large dataset."""
         store = self.node.collector.store
-        live = getattr(store, "_dataset", None)
-        if key is None or live is None:
+        if key is None:
             return store.dataset, store.folder
         with store.lock:
-            out = {k: copy.deepcopy(v) for k, v in live.items() if k != "collections"}
-            cols = live["collections"]
-            found = resolve_key(key, list(cols))
-            out["collections"] = {k: (copy.deepcopy(c) if k == found else {}) for k, c in cols.items()}
-        return out, store.folder
+            found = resolve_key(key, store.keys())
+        return store.view([found] if found else []), store.folder
 
     # ------------------------------------------------------------------------------ show_collection
     def on_show(self, req):
