@@ -19,7 +19,7 @@ from ..config import IMAGE_MODALITIES, LIDAR_MODALITIES
 from ..dataset.atom_keys import SCAN_INLINE, atom_header, joint_record
 from ..dataset.files import ATOM_DEPTH_SCALE, depth_png
 from ..errors import AtomError, CollectError, DatasetError
-from .buffer import Frame, FrameBuffer
+from .buffer import DropReport, Frame, FrameBuffer, message_rate
 from .labelling.camera import detect_corners
 from .labelling.depth import label_depth
 from .labelling.lidar2d import label_scan
@@ -119,6 +119,7 @@ class Collector:
         self.description = description
         self.lock = threading.Lock()        # serialises saves and deletes
         self.frames = FrameBuffer(list(sensors), max_frames, max_span)
+        self.drops = DropReport(30.0)
         self.seeds = {s: np.array(DEFAULT_DEPTH_SEED if c["modality"] == "depth" else DEFAULT_SEED, dtype=float)
                       for s, c in sensors.items() if c["modality"] in SEEDED_MODALITIES}
 
@@ -181,11 +182,13 @@ class Collector:
 
         A conversion or labelling error is recorded in ``frame.error`` (and raised again when it
         is not an AtomError / ValueError, so the caller can log the bug); ``ready(frame)``
-        throttles frames no save waits for.
+        throttles frames no save waits for. Frames overtaken by the one taken are counted
+        (:meth:`~.buffer.FrameBuffer.counts`).
         """
         frame = self.frames.wait_next(sensor, timeout, ready)
         if frame is None:
             return None
+        tic = time.monotonic()
         try:
             frame.finish(self.label(convert(frame.raw)))
         except (AtomError, ValueError) as exc:
@@ -194,8 +197,13 @@ class Collector:
             frame.finish(error=f"labelling failed: {exc!r}")
             raise
         finally:
-            self.frames.notify()
+            self.frames.finished(frame, time.monotonic() - tic)
         return frame
+
+    def drop_line(self, sensor):
+        """A line saying that ``sensor``'s labelling is slower than its messages and drops some (at
+        most one every 30 s per sensor, see :class:`~.buffer.DropReport`), or None."""
+        return self.drops.line(sensor, self.frames.counts()[sensor], message_rate(self.frames.snapshot()[sensor]))
 
     def latest(self):
         """``{sensor: Labelled}`` of each sensor's newest labelled message."""

@@ -2,10 +2,11 @@
 
 Subscribes to each sensor of the config (Image + CameraInfo, PointCloud2, LaserScan) and keeps a
 short stamped buffer of each (collect.buffer); one worker thread per sensor labels the newest
-message. Publishes ``/collect_data/<sensor>/labelled`` (images with corner ids, the origin corner
-and the board axes; PointCloud2 of the board points, field ``label`` 1 = board, 2 = limit point)
-and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz, latched); serves
-``/collect_data/{save_collection,delete_collection,get_dataset,set_auto_save}`` and the interactive
+message (the older ones it cannot reach are dropped). Publishes ``/collect_data/<sensor>/labelled``
+(images with corner ids, the origin corner and the board axes; PointCloud2 of the board points,
+field ``label`` 1 = board, 2 = limit point) and ``/collect_data/readiness`` (CollectReadiness, ~5 Hz,
+latched); serves ``/collect_data/{save_collection,delete_collection,get_dataset,get_summary,set_auto_save}``,
+publishes ``/collect_data/revision`` (Int64, latched: one more per save or delete) and serves the interactive
 marker server ``data_labeler`` (one seed marker per LiDAR and depth camera, in its data frame). The
 saved data's views (``show_collection``, ``/collect_data/selected/*``, ``/collect_data/coverage``)
 are in :mod:`.collection_view`; ``reload_config`` (std_srvs/Trigger) re-reads the config. Every wait is on
@@ -15,7 +16,8 @@ Parameters: ``~config``, ``~output`` (dataset folder, default ``$ROS_HOME/atom_d
 ``~auto_save`` (bool), ``~still_time`` (s, 2.0: still period before an auto save),
 ``~still_window`` (s, 0.5), ``~still_px`` (px, 1.0), ``~still_m`` (m, 0.01), ``~tf_timeout``
 (s, 0.5), ``~sync_wait`` (s, 2.0: how long a save waits for its messages' labels),
-``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``robot_description`` (when the config's
+``~buffer_frames`` (20), ``~buffer_time`` (s, 2.0), ``~compact_idle`` (s, 5.0; see .store_services),
+``robot_description`` (when the config's
 description file cannot be read).
 """
 import collections
@@ -30,25 +32,26 @@ import rospy
 import tf2_ros
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
 from sensor_msgs.msg import CameraInfo, Image, JointState, LaserScan, PointCloud2
-from std_msgs.msg import Header
+from std_msgs.msg import Header, Int64
 from std_srvs.srv import SetBool, SetBoolResponse, Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 from atom_rviz_calibration.msg import CollectReadiness
 from atom_rviz_calibration.srv import (DeleteCollection, DeleteCollectionResponse, GetDataset,
-                                       GetDatasetResponse, SaveCollection, SaveCollectionResponse)
+                                       GetDatasetResponse, GetSummary, SaveCollection, SaveCollectionResponse)
 
 from .. import collect as col
 from ..collect.labelling.drawing import draw_detection
 from ..config import IMAGE_MODALITIES, MSG_TYPES
 from ..config.reload import COLLECT_DATA_LIVE, reload_answer
-from ..dataset import DatasetStore, sensor_entry
+from ..dataset import sensor_entry
 from ..dataset.names import resolve_collection_name
 from ..errors import AtomError
 from ..geometry import Pattern, load_description
 from . import ros_conversions as rc
 from .collection_view import CollectionView
 from .node_main import load_node_config, path_param, run_node
+from .store_services import describe_cameras, open_store, summary_response
 
 
 def observation(sensor, modality, msg, camera_info=None):
@@ -87,11 +90,9 @@ class SensorWorker(threading.Thread):
 
     def __init__(self, node, sensor):
         super().__init__(daemon=True, name=f"label_{sensor}")
-        self.node, self.sensor = node, sensor
+        self.node, self.sensor, self.last_time = node, sensor, -1e18
         cfg = node.cfg["sensors"][sensor]
-        self.modality = cfg["modality"]
-        self.period = 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
-        self.last_time = -1e18
+        self.modality, self.period = cfg["modality"], 1.0 / float(cfg["throttle"]) if cfg.get("throttle") else 0.0
 
     def _ready(self, frame):  # ~throttle: a message no save waits for is labelled at most this often
         return not self.period or time.monotonic() - self.last_time >= self.period
@@ -113,6 +114,8 @@ class SensorWorker(threading.Thread):
             if frame is None:
                 continue
             self.last_time = time.monotonic()
+            if (line := collector.drop_line(self.sensor)):  # labelling slower than the messages (throttled)
+                rospy.loginfo("collect_data: %s", line)
             if frame.item is None:
                 rospy.logwarn_throttle(5.0, f"collect_data: cannot label {self.sensor}: {frame.error}")
                 continue
@@ -141,8 +144,7 @@ class CollectDataNode:
         self.sensors_section = {s: sensor_entry(s, c["modality"], c["link"], c["parent_link"], c["child_link"],
                                                 c["topic_name"], chains[s]) for s, c in sensors.items()}
         self.camera_info, self.camera_info_known = {}, set()
-        store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                             {n: p.to_json() for n, p in self.patterns.items()})
+        store = open_store(self.output, self.cfg, self.sensors_section, self.patterns)
         max_d = self.cfg.get("max_duration_between_msgs")
         param = lambda name, default: float(rospy.get_param("~" + name, default))  # noqa: E731
         tol = col.Tolerances(param("still_px", col.STILL_PX), param("still_m", col.STILL_M),
@@ -161,8 +163,7 @@ class CollectDataNode:
             self.pubs[s] = rospy.Publisher(f"~{s}/labelled", Image if mtype is Image else PointCloud2, queue_size=1)
             self.workers[s] = SensorWorker(self, s)
             self.workers[s].start()
-            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self._on_message, s, queue_size=2,
-                                              buff_size=2 ** 24))
+            self.subs.append(rospy.Subscriber(c["topic_name"], mtype, self._on_message, s, queue_size=2, buff_size=2 ** 24))
             if c["modality"] in IMAGE_MODALITIES:
                 info = self.info_topics[s] = c["topic_name"].rsplit("/", 1)[0] + "/camera_info"
                 self.subs.append(rospy.Subscriber(info, CameraInfo, self._on_info, s, queue_size=1))
@@ -176,7 +177,10 @@ class CollectDataNode:
                          rospy.Service("~delete_collection", DeleteCollection, self.on_delete),
                          rospy.Service("~get_dataset", GetDataset, self.on_get),
                          rospy.Service("~set_auto_save", SetBool, self.on_set_auto_save),
-                         rospy.Service("~reload_config", Trigger, self.on_reload)]
+                         rospy.Service("~reload_config", Trigger, self.on_reload),
+                         rospy.Service("~get_summary", GetSummary, lambda r: summary_response(self.collector.store, r))]
+        self.revision_pub = rospy.Publisher("~revision", Int64, queue_size=1, latch=True)
+        self.publish_revision()
         self.view = CollectionView(self)
         threading.Thread(target=self._readiness_loop, daemon=True, name="readiness").start()
         rospy.loginfo("collect_data: %d sensors (%s); dataset %s (%d collections); max_duration_between_msgs "
@@ -291,16 +295,9 @@ class CollectDataNode:
             pts = np.column_stack([r * np.cos(ang), r * np.sin(ang), np.zeros(len(idxs))])
         self.pubs[s].publish(rc.numpy_to_cloud(pts, header, {"label": kind}))
 
-    def _refresh_store(self):
-        """Re-open the store once camera intrinsics become known, so dataset.json describes them."""
-        new = {s for s in self.camera_info if s not in self.camera_info_known}
-        if not new:
-            return
-        for s in new:
-            self.sensors_section[s]["camera_info"] = rc.camera_info_to_dict(self.camera_info[s])
-            self.camera_info_known.add(s)
-        self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                                                 {n: p.to_json() for n, p in self.patterns.items()})
+    def publish_revision(self):
+        """``/collect_data/revision`` (latched): the store's revision, after each save or delete."""
+        self.revision_pub.publish(Int64(data=self.collector.store.revision))
 
     # ------------------------------------------------------------------------------ services
     def _missing_info(self):
@@ -309,10 +306,11 @@ class CollectDataNode:
 
     def save(self):
         with self.collector.lock:
-            self._refresh_store()
+            describe_cameras(self.collector.store, self.camera_info, self.camera_info_known, self.sensors_section)
         ok, message = self.collector.save(self.lookup, self.joints_at, self._missing_info(), wait_new=True)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
+            self.publish_revision()
             self.view.changed()
         return ok, message
 
@@ -328,6 +326,7 @@ class CollectDataNode:
         ok, message = (False, f"not deleted: {why}") if why else self.collector.delete(key)
         (rospy.loginfo if ok else rospy.logwarn)("collect_data: %s", message)
         if ok:
+            self.publish_revision()
             self.view.changed()
         return DeleteCollectionResponse(success=ok, message=message)
 
@@ -351,8 +350,7 @@ class CollectDataNode:
                     t = new["sensors"][s].get("throttle")
                     w.period = 1.0 / float(t) if t else 0.0
                 self.cfg = new
-                self.collector.store = DatasetStore(self.output, self.cfg, self.sensors_section,
-                                                    {n: p.to_json() for n, p in self.patterns.items()})
+                self.collector.store.update_config(self.cfg)  # the one store of the folder (its journal)
         elif ok:
             self.cfg = new
         (rospy.loginfo if ok else rospy.logwarn)("%s", message)
@@ -377,7 +375,8 @@ class CollectDataNode:
 
     def _readiness_tick(self):
         plan = self.collector.plan(self._missing_info())
-        msg = CollectReadiness(**col.readiness_fields(plan, self.cfg["sensors"], self.auto_save))
+        msg = CollectReadiness(**col.readiness_fields(plan, self.cfg["sensors"], self.auto_save),
+                               **col.labelling_fields(self.collector.frames.counts(), self.cfg["sensors"]))
         msg.header.stamp = rospy.Time.now()
         self.readiness_pub.publish(msg)
         newest = [f[-1].stamp for f in self.collector.frames.snapshot().values() if f]
