@@ -11,6 +11,7 @@
 #include "atom_rviz_calibration/common/dataset_summary.h"
 #include "atom_rviz_calibration/tabs/calibration/calibration_tab.h"
 #include "atom_rviz_calibration/tabs/collect_data/collect_data_tab.h"
+#include "atom_rviz_calibration/tabs/collect_data/coverage_view.h"
 #include "atom_rviz_calibration/tabs/configuration/configuration_tab.h"
 #include "atom_rviz_calibration/tabs/initial_estimate/initial_estimate_tab.h"
 #include "ui_calibration_panel.h"
@@ -60,6 +61,11 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   QTimer::singleShot(kFlagsAtLatestMs, calibration_, &CalibrationTab::startFlags);
   connect(collect_data_, &CollectDataTab::datasetChanged, calibration_, &CalibrationTab::setDataset);
   connect(collect_data_, &CollectDataTab::selectedCollectionChanged, calibration_, &CalibrationTab::setSelectedCollection);
+  connect(collect_data_, &CollectDataTab::excludedCollectionsChanged, calibration_,
+          &CalibrationTab::setExcludedCollections);
+  connect(collect_data_, &CollectDataTab::coverageSufficient, calibration_,
+          [this](bool sufficient) { calibration_->setCoverage(sufficient, collect_data_->coverage()->summary()); });
+  connect(calibration_, &CalibrationTab::resultsKept, collect_data_, &CollectDataTab::setResultsFile);
 
   // Start-up milestones in the log (where the time to a usable panel goes).
   auto clock = std::make_shared<QElapsedTimer>();

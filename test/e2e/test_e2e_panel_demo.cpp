@@ -383,7 +383,7 @@ TEST(E2EPanelDemo, Phase3_CollectDataSavesAtEveryStopAndDeletesOne)
   for (int i = 0; i < tree->topLevelItemCount(); ++i)
   {
     QTreeWidgetItem* c = tree->topLevelItem(i);
-    EXPECT_EQ(c->childCount(), 4) << c->text(0).toStdString();
+    EXPECT_EQ(c->childCount(), 6) << c->text(0).toStdString();
     for (int k = 0; k < c->childCount(); ++k)
       if (c->child(k)->text(0).endsWith("camera") &&
           (c->child(k)->text(1).contains("yes") || c->child(k)->text(1).contains("partial")))
@@ -483,7 +483,7 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   EXPECT_NE(text(tab, "resultsSummaryLabel").find("Calibrated description written to"), std::string::npos)
       << text(tab, "resultsSummaryLabel");
   auto* results = child<QTableWidget>(tab, "resultsTable");
-  EXPECT_EQ(results->rowCount(), 4);
+  EXPECT_EQ(results->rowCount(), 6);  // the demo's six sensors
   // The ground truth beside the dataset was found (-gt): the Error column is filled.
   EXPECT_TRUE(tab->arguments().contains("-gt")) << tab->arguments().join(' ').toStdString();
   for (int r = 0; r < results->rowCount(); ++r)
@@ -495,7 +495,7 @@ TEST(E2EPanelDemo, Phase4_CalibrationMeetsTheAccuracyBars)
   ASSERT_TRUE(results_file.open(QIODevice::ReadOnly)) << "no -rf results file " << tab->resultsFile().toStdString();
   const int iterations = QJsonDocument::fromJson(results_file.readAll()).object().value("iterations").toInt(-1);
   EXPECT_GE(tab->charts()->pointCount(), iterations + 1) << iterations << " iterations";
-  EXPECT_EQ(tab->charts()->sensorSeriesCount(), 4);
+  EXPECT_EQ(tab->charts()->sensorSeriesCount(), 6);
   std::printf("[e2e] live plots: %d points for %d iterations, %d per-sensor series\n", tab->charts()->pointCount(), iterations,
               tab->charts()->sensorSeriesCount());
   screenshot("phase_4_calibration");

@@ -7,6 +7,7 @@
 #include <QDockWidget>
 #include <QFile>
 #include <QMainWindow>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -95,4 +96,25 @@ TEST(PanelSession, ReopeningALayoutLeavesItUnchanged)
   EXPECT_EQ(child<QComboBox>(panel.collectDataTab(), "seedSensorCombo")->currentData().toString(), "lidar2d");
   panel.setCurrentTab(3);  // the user goes to another tab: that is remembered
   EXPECT_GE(changed.count(), 1);
+}
+
+TEST(PanelSession, CollectDataTellsTheCalibrationTabWhatToLeaveOutAndWhetherCoverageSuffices)
+{
+  // Unticking collections in Collect Data becomes calibrate's -csf exclusion; insufficient
+  // coverage is said on the Calibrate button.
+  CalibrationPanel panel;
+  panel.onInitialize();
+  panel.calibrationTab()->startFlags();  // no config loads here: ask for the flags directly
+  ASSERT_TRUE(waitFor([&]() { return panel.calibrationTab()->flagsDone(); }, 15000));
+  Q_EMIT panel.collectDataTab()->excludedCollectionsChanged({ "007" });
+  pump(100);
+  EXPECT_TRUE(panel.calibrationTab()->commandLine().contains("!7")) << panel.calibrationTab()->commandLine().toStdString();
+  Q_EMIT panel.collectDataTab()->excludedCollectionsChanged({});
+  pump(100);
+  EXPECT_FALSE(panel.calibrationTab()->commandLine().contains("!7"));
+  auto* button = child<QPushButton>(panel.calibrationTab(), "calibrateButton");
+  Q_EMIT panel.collectDataTab()->coverageSufficient(false);
+  EXPECT_EQ(button->text(), "Calibrate (coverage low)");
+  Q_EMIT panel.collectDataTab()->coverageSufficient(true);
+  EXPECT_EQ(button->text(), "Calibrate");
 }

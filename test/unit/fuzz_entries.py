@@ -85,7 +85,7 @@ class Base:
         keep = set()
         for src in (self.demo, self.calibrated):
             for f in os.listdir(src):
-                if f.endswith(".pcd"):
+                if f.endswith((".pcd", ".png")):  # clouds and depth images (no camera images are written)
                     keep.add(f)
                     dst = os.path.join(folder, f)
                     if os.path.exists(dst) and not os.path.samefile(dst, os.path.join(src, f)):

@@ -182,7 +182,9 @@ def joint_model(name, params_to_calibrate, record, description, ckeys, transform
     O0 = origins[0]
     for c, O in zip(ckeys, origins):
         D = invert(O0) @ O
-        if np.linalg.norm(D[:3, 3]) > 1e-5 or np.linalg.norm(D[:3, :3] - np.eye(3)) > 1e-5:
+        # 0.1 mm / 1e-4 rad: far below any real origin error, above the rounding of a dataset
+        # written with 5-6 significant digits
+        if np.linalg.norm(D[:3, 3]) > 1e-4 or np.linalg.norm(D[:3, :3] - np.eye(3)) > 1e-4:
             raise DatasetError(f"collections.{c}.transforms.{key}: the recorded transform of joint '{name}' does not "
                                f"match its {jtype} motion about axis {np.round(model.axis, 4).tolist()} at position "
                                f"{positions[ckeys.index(c)]:.6g} (the joint's origin differs from collection {ckeys[0]}'s)")

@@ -93,9 +93,15 @@ public Q_SLOTS:
   void setDataset(const QStringList& collections, const QString& dataset_path, const QString& ground_truth = {});
   /** @brief The collection selected in the Collect Data tab: the one shown before / after the next run. */
   void setSelectedCollection(const QString& collection);
+  /** @brief Collections the user left out in Collect Data: -csf becomes their exclusion (e.g. "!2-3,!7"). */
+  void setExcludedCollections(const QStringList& excluded);
+  /** @brief What collect_data's coverage says: when insufficient the Calibrate button says so (and why). */
+  void setCoverage(bool sufficient, const QString& summary);
 
 Q_SIGNALS:
   void settingsChanged();
+  /** @brief A run's results (or the last run's, when a layout reopens) are kept at @p path. */
+  void resultsKept(const QString& path);
 
 private Q_SLOTS:
   void onCalibrateClicked();
@@ -127,6 +133,8 @@ private:
   QString run_dataset_;
   OutputGuard output_;
   QString flags_error_;
+  bool coverage_ok_ = true;
+  QString coverage_summary_;
   bool flags_done_ = false;
   bool flags_started_ = false;
   bool defer_flags_ = false;

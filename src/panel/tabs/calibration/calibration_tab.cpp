@@ -11,6 +11,7 @@
 #include <ros/console.h>
 
 #include "atom_rviz_calibration/common/command_line.h"
+#include "atom_rviz_calibration/common/results_marks.h"
 #include "atom_rviz_calibration/tabs/calibration/argument_table.h"
 #include "atom_rviz_calibration/tabs/calibration/results_rviz.h"
 #include "atom_rviz_calibration/tabs/calibration/results_view.h"
@@ -169,8 +170,12 @@ void CalibrationTab::updateButtons()
     ui_->calibrateButton->setToolTip(flags_error_.isEmpty() ? "Waiting for calibrate's flags" : flags_error_);
   else if (!missing.isEmpty())
     ui_->calibrateButton->setToolTip(QStringLiteral("Fill in %1 first").arg(missing.join(", ")));
+  else if (!coverage_ok_)
+    ui_->calibrateButton->setToolTip(
+        QStringLiteral("The collections so far may not determine every sensor well: %1").arg(coverage_summary_));
   else
     ui_->calibrateButton->setToolTip("Run calibrate with these arguments");
+  ui_->calibrateButton->setText(coverage_ok_ ? QStringLiteral("Calibrate") : QStringLiteral("Calibrate (coverage low)"));
   ui_->stopButton->setEnabled(run);
   ui_->argsTable->setEnabled(!run);
   ui_->copyButton->setEnabled(table_->ready());
@@ -252,6 +257,7 @@ bool CalibrationTab::keepResults(double)
   {
     last_results_ = kept;
     Q_EMIT settingsChanged();
+    Q_EMIT resultsKept(kept);
     return true;
   }
   return false;
@@ -291,6 +297,22 @@ void CalibrationTab::setSelectedCollection(const QString& collection)
   rviz_->setSelectedCollection(collection);
 }
 
+void CalibrationTab::setExcludedCollections(const QStringList& excluded)
+{
+  const QString dest = QStringLiteral("collection_selection_function");
+  if (excluded.isEmpty())
+    table_->setState(dest, false);
+  else
+    table_->setState(dest, true, { exclusionSelection(excluded) });
+}
+
+void CalibrationTab::setCoverage(bool sufficient, const QString& summary)
+{
+  coverage_ok_ = sufficient;
+  coverage_summary_ = summary;
+  updateButtons();
+}
+
 // ---------------------------------------------------------------- .rviz settings
 
 void CalibrationTab::save(rviz::Config config) const
@@ -311,6 +333,7 @@ void CalibrationTab::load(const rviz::Config& config)
   {
     last_results_ = results;
     rviz_->setResultsFile(results);
+    QTimer::singleShot(0, this, [this, results]() { Q_EMIT resultsKept(results); });  // once the tabs are wired
     results_->loadResults(results);  // the last run's verdict and table, as they were
     results_->showOutputNote(QStringLiteral("Results of the last run, read from %1.").arg(results), false);
   }
