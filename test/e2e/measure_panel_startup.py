@@ -60,7 +60,13 @@ def one_run(args, env):
         if len(found) == len(MILESTONES):
             time.sleep(2.0)
             before = len([1 for _, t in lines(ros_home) if "loaded " in t and " in " in t])
-            subprocess.run(["xdotool", "mousemove", str(LOAD_BUTTON[0]), str(LOAD_BUTTON[1]), "click", "1"], env=env)
+            if args.scroll:  # the panel's tab scrolls: bring Load File into view with the mouse wheel
+                subprocess.run(["xdotool", "mousemove", "240", "450", "click", "--repeat", str(args.scroll), "5"], env=env)
+                time.sleep(0.5)
+            if args.shot:
+                subprocess.run(["import", "-window", "root", args.shot], env=env)
+            x, y = args.load_button
+            subprocess.run(["xdotool", "mousemove", str(x), str(y), "click", "1"], env=env)
             end = time.time() + 30
             while time.time() < end and load_click is None:
                 time.sleep(0.2)
@@ -86,6 +92,10 @@ def main():
     parser.add_argument("--port", type=int, default=12100)
     parser.add_argument("--timeout", type=float, default=90.0)
     parser.add_argument("--debug", action="store_true", help="list every config_tool / calibrate request")
+    parser.add_argument("--load-button", type=lambda t: tuple(int(v) for v in t.split(",")), default=LOAD_BUTTON,
+                        help="x,y of Load File on the screen (default: its place in rviz/demo.rviz)")
+    parser.add_argument("--scroll", type=int, default=0, help="mouse-wheel steps down over the panel before the click")
+    parser.add_argument("--shot", default="", help="save a screenshot here before clicking Load File")
     args = parser.parse_args()
     xvfb = subprocess.Popen(["Xvfb", ":%d" % args.display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
