@@ -93,6 +93,20 @@ def test_the_store_refuses_collections_that_are_not_mappings(tmp_path):
     assert len(store) == 0
 
 
+@pytest.mark.parametrize("part", ["additional_sensor_data", "patterns"])
+def test_the_store_refuses_a_deep_section_that_no_reader_would_load(tmp_path, part):
+    dataset = json.loads(json.dumps(write_dataset(tmp_path)))
+    deep = "x"
+    for _ in range(40):
+        deep = [deep]
+    dataset[part] = {"k": deep}
+    (tmp_path / "dataset.json").write_text(json.dumps(dataset))
+    before = (tmp_path / "dataset.json").read_bytes()
+    with pytest.raises(DatasetError, match=f"{part}.k.*nested more than 32 levels deep"):
+        DatasetStore(str(tmp_path), {}, SENSORS)
+    assert (tmp_path / "dataset.json").read_bytes() == before
+
+
 @pytest.mark.parametrize("text", ["lambda name: int(name) < " + "+".join(["1"] * 60000),
                                   "lambda name: int(name) < " + "+".join(["1"] * 2000),
                                   "lambda name: " + "not " * 60000 + "True", "lambda name: int(name) == 1\x00"])

@@ -16,7 +16,7 @@ from .journal import claimed_crc, collection_crc
 from .split import split_dataset
 from .summary import label_facts
 
-__all__ = ["SECTIONS", "read_base", "side_files"]
+__all__ = ["SECTIONS", "read_base", "refuse_deep", "side_files"]
 
 SECTIONS = ("calibration_config", "sensors", "patterns")
 
@@ -124,3 +124,14 @@ def _read(f, path):
         shown = errors[:MAX_ERRORS] + (["... and more"] if len(errors) > MAX_ERRORS else [])
         raise DatasetError(f"{path}: " + ("\n  ".join(shown) if len(shown) > 1 else shown[0]))
     return {"_metadata": meta, "sections": sections, "other": other, "collections": items}
+
+
+def refuse_deep(parts, path):
+    """DatasetError when a top-level part of the dataset is nested deeper than any reader accepts
+    (what the store would write back, load_dataset must read)."""
+    for name, value in parts.items():
+        deep = too_deep(value, MAX_DEPTH - 1) if isinstance(value, (dict, list)) else None
+        if deep:
+            where = f"{name}{'' if deep.startswith('[') else '.'}{deep}"
+            raise DatasetError(f"{path}: not a dataset: {where} is nested more than {MAX_DEPTH} levels deep")
+

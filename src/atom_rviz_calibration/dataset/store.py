@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import DatasetError
 from . import file as ds
-from .base import SECTIONS, read_base, side_files as side_files_of
+from .base import SECTIONS, read_base, refuse_deep, side_files as side_files_of
 from .compaction import Compaction
 from .store_atom import complete_collection, split_guesses
 from .check import check_collection
@@ -119,6 +119,7 @@ class DatasetStore(Compaction):
         journal = read_bytes(self._journal.path)  # first: the order a reader needs (file.load_dataset)
         if os.path.exists(self.path):
             base = read_base(self.path)
+            refuse_deep({**base["sections"], **base["other"], "_metadata": base["_metadata"]}, self.path)
             self._meta, self._other = base["_metadata"], base["other"]
             self._sections.update(base["sections"])
             self._sections["patterns"] = split_guesses(self._sections.get("patterns"), self._guesses)
