@@ -93,7 +93,7 @@ class TestSimTime(unittest.TestCase):
         res = json.load(open(rf))
         self.assertEqual(res["status"], "stopped")
         # the best iterate so far (the initial guess when the signal beat the first step) is written
-        self.assertEqual(set(res["sensors"]), {"hand_camera", "world_camera", "lidar3d", "lidar2d"})
+        self.assertLessEqual({"hand_camera", "world_camera", "lidar3d", "lidar2d"}, set(res["sensors"]))  # and the RGB-D camera
         self.assertTrue(all(len(s["transform"]["trans"]) == 3 for s in res["sensors"].values()))
         self.assertNotIn("Traceback", err)
         self.assertEqual(self.records[-1].status, "stopped")

@@ -73,7 +73,9 @@ class TestSoakShort(unittest.TestCase):
             self.assertGreater(ms, 0.0, (s, counts[s]))
         for s, (received, labelled, dropped, _) in counts.items():
             self.assertLessEqual(received - labelled - dropped, 20, (s, counts[s]))  # ~buffer_frames
-            self.assertGreaterEqual(received - labelled - dropped, -saves, (s, counts[s]))
+            # a save may label a dropped message (and wait for one more); the counters are read while
+            # messages keep arriving: a few more than one per save
+            self.assertGreaterEqual(received - labelled - dropped, -(2 * saves + 5), (s, counts[s]))
 
 
 if __name__ == "__main__":

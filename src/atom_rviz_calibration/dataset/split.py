@@ -8,6 +8,7 @@ Pure Python; never imports rospy.
 import json
 
 from ..errors import DatasetError
+from .file import MAX_DEPTH
 
 __all__ = ["split_dataset"]
 
@@ -80,7 +81,8 @@ class _Window:
                     text, self.i = self.text[self.i:end], end
                     return value, text
             except RecursionError:
-                raise DatasetError(f"{self.file}: not a dataset: its JSON is nested too deeply") from None
+                raise DatasetError(f"{self.file}: not a dataset: its JSON is nested more than {MAX_DEPTH} levels "
+                                   "deep") from None
             except json.JSONDecodeError as exc:
                 if self.eof:
                     self.fail(exc.pos, exc.msg)
