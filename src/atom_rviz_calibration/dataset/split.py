@@ -8,7 +8,6 @@ Pure Python; never imports rospy.
 import json
 
 from ..errors import DatasetError
-from .file import MAX_DEPTH
 
 __all__ = ["split_dataset"]
 
@@ -81,8 +80,8 @@ class _Window:
                     text, self.i = self.text[self.i:end], end
                     return value, text
             except RecursionError:
-                raise DatasetError(f"{self.file}: not a dataset: its JSON is nested more than {MAX_DEPTH} levels "
-                                   "deep") from None
+                # the decoder's own limit is far beyond file.MAX_DEPTH (32), which the loader then names
+                raise DatasetError(f"{self.file}: not a dataset: its JSON is nested more than 32 levels deep") from None
             except json.JSONDecodeError as exc:
                 if self.eof:
                     self.fail(exc.pos, exc.msg)
