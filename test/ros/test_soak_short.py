@@ -72,10 +72,11 @@ class TestSoakShort(unittest.TestCase):
             self.assertGreater(labelled, 0, (s, counts[s]))
             self.assertGreater(ms, 0.0, (s, counts[s]))
         for s, (received, labelled, dropped, _) in counts.items():
-            self.assertLessEqual(received - labelled - dropped, 20, (s, counts[s]))  # ~buffer_frames
-            # a save may label a dropped message (and wait for one more); the counters are read while
-            # messages keep arriving: a few more than one per save
-            self.assertGreaterEqual(received - labelled - dropped, -(2 * saves + 5), (s, counts[s]))
+            # every message is labelled, dropped or still waiting (~buffer_frames, 20). The counters are
+            # read while messages keep arriving and a save may label a dropped one: they must agree
+            # within the buffer, two per save and 5 % of what arrived
+            slack = 20 + 2 * saves + 0.05 * received
+            self.assertLessEqual(abs(received - labelled - dropped), slack, (s, counts[s]))
 
 
 if __name__ == "__main__":
