@@ -28,7 +28,7 @@ class DemoHeldLive(unittest.TestCase):
         sys.stdout, sys.stderr = sys.__stdout__, sys.__stderr__  # calibrate writes to real files (rosunit captures)
         try:
             _, res = dr.phase_calibrate(os.path.join(work, "dataset", "dataset.json"), os.path.join(work, "results"),
-                                        gt, ["-ap", "-jsf", "none"])  # the mount and the sensors; joints: the board scenario
+                                        gt, ["-ap"])
         finally:
             sys.stdout, sys.stderr = out, err
         self.assertEqual(res["verdict"], "converged", res.get("status"))

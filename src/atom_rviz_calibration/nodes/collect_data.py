@@ -133,11 +133,12 @@ class CollectDataNode:
         self.cfg = load_node_config(rospy.get_param("~config"))
         robot, _, _, _ = load_description(self.cfg, rospy.get_param("robot_description", None))
         self.robot = robot
-        world = self.cfg["world_link"]
-        sensors = self.cfg["sensors"]
+        world, sensors = self.cfg["world_link"], self.cfg["sensors"]
         self.output = path_param("~output", os.path.join(os.environ.get("ROS_HOME", "~/.ros"), "atom_dataset"))
         self.patterns = {n: Pattern(p, n) for n, p in self.cfg["calibration_patterns"].items()}
         chains = {s: [(j.parent, j.child) for j in robot.chain(world, c["link"])] for s, c in sensors.items()}
+        recorded = dict(chains, **{f"pattern {n}": [(j.parent, j.child) for j in robot.chain(world, p["parent_link"])]
+                                   for n, p in self.cfg["calibration_patterns"].items()})  # e.g. the arm holding it
         extra = [(p["parent_link"], p["link"]) for p in self.cfg["calibration_patterns"].values()]
         extra += [(t["parent_link"], t["child_link"]) for t in (self.cfg.get("additional_tfs") or {}).values()
                   if isinstance(t, dict) and t.get("parent_link") and t.get("child_link")]
@@ -149,7 +150,7 @@ class CollectDataNode:
         param = lambda name, default: float(rospy.get_param("~" + name, default))  # noqa: E731
         tol = col.Tolerances(param("still_px", col.STILL_PX), param("still_m", col.STILL_M),
                              param("still_window", col.STILL_WINDOW))
-        self.collector = col.Collector(sensors, self.patterns, max_d, store, chains, extra, tol,
+        self.collector = col.Collector(sensors, self.patterns, max_d, store, recorded, extra, tol,
                                        label_wait=param("sync_wait", 2.0), max_frames=int(param("buffer_frames", 20)),
                                        max_span=param("buffer_time", 2.0))
         self.tf_timeout = param("tf_timeout", 0.5)
